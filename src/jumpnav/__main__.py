@@ -1,0 +1,3 @@
+from jumpnav.cli.main import main
+
+raise SystemExit(main())

@@ -1,0 +1,59 @@
+"""Helpers shared by the CLI command modules."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from jumpnav.robot.params import RobotParams, load_params
+
+
+def add_payload_arg(p: argparse.ArgumentParser, default: float = 0.0) -> None:
+    p.add_argument("--payload", type=finite_nonneg, default=default, metavar="KG",
+                   help=f"payload mass on top of the body [kg] (default {default:g})")
+
+
+def add_json_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def robot_params(args) -> RobotParams:
+    params = load_params(getattr(args, "params", None))
+    payload = getattr(args, "payload", 0.0) or 0.0
+    return params.with_payload(payload) if payload > 0 else params
+
+
+def finite_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+    return v
+
+
+def finite_nonneg(text: str) -> float:
+    v = finite_float(text)
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text!r}")
+    return v
+
+
+def finite_pos(text: str) -> float:
+    v = finite_float(text)
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+    return v
+
+
+def emit_json(obj) -> None:
+    json.dump(obj, sys.stdout, indent=2, sort_keys=False)
+    sys.stdout.write("\n")
+
+
+def info(msg: str) -> None:
+    """Progress and human-readable output goes to stderr when --json owns stdout."""
+    print(msg, file=sys.stderr)

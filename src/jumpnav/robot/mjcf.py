@@ -1,0 +1,288 @@
+"""MuJoCo models of the Mini Cheetah, generated from :class:`RobotParams`.
+
+Two models come from the same parameters:
+
+* :func:`robot_mjcf` / :func:`scene_mjcf`: the 3D robot (floating base, 12 actuated joints
+  named ``{leg}_{joint}`` for leg in FL, FR, RL, RR and joint in abad, hip, knee), motors
+  limited to the joint torque limits (the torque-speed curve is applied by
+  :mod:`jumpnav.sim.actuation` every step), the payload as a body, collision geometry for the
+  body, links and feet, and a ``home`` keyframe standing on the floor.
+* :func:`planar_twin_mjcf`: the planar twin (slide x, slide z, hinge pitch and four hinges) used
+  to check the planar model of :mod:`jumpnav.robot.planar` against MuJoCo. It keeps every part
+  as its own welded body so that MuJoCo, not our lumping code, adds them up.
+
+Rotors: each rotor's mass and own inertia ride on the link that carries it (a welded child
+body); its gear-amplified inertia N^2 I_spin is the joint's ``armature``. The small cross term
+N I_spin (parent and rotor spins) is neglected, as in most MuJoCo quadruped models.
+
+Collision bits: robot geoms have contype 1, conaffinity 2; the world (floor, obstacles)
+contype 2, conaffinity 1, so the robot touches the world but not itself.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+import mujoco
+import numpy as np
+
+from jumpnav.robot.params import JOINTS, LEGS, RobotParams, leg_signs, mirror_inertia_y, physical_inertia
+
+ROBOT_CONTYPE, ROBOT_CONAFFINITY = 1, 2
+WORLD_CONTYPE, WORLD_CONAFFINITY = 2, 1
+TIMESTEP_S = 0.0005
+THIGH_RADIUS_M = 0.022
+SHANK_RADIUS_M = 0.010
+ABAD_RADIUS_M = 0.035
+
+
+def _fmt(v) -> str:
+    return " ".join(f"{float(x):.10g}" for x in np.atleast_1d(v))
+
+
+def _full_inertia(six) -> str:
+    ixx, iyy, izz, ixy, ixz, iyz = six
+    return _fmt([ixx, iyy, izz, ixy, ixz, iyz])
+
+
+def _mirror_y(v, side: float):
+    v = np.array(v, dtype=float)
+    v[1] *= side
+    return v
+
+
+def _inertial(parent: ET.Element, mass: float, pos, six=None, diag=None) -> ET.Element:
+    attrs = {"mass": f"{mass:.10g}", "pos": _fmt(pos)}
+    if six is not None:
+        attrs["fullinertia"] = _full_inertia(physical_inertia(six))
+    else:
+        attrs["diaginertia"] = _fmt(diag)
+    return ET.SubElement(parent, "inertial", attrs)
+
+
+def _rotor_body(parent: ET.Element, name: str, pos, params: RobotParams, spin_axis: str) -> None:
+    r = params.rotor
+    diag = [r.inertia_cross_kgm2] * 3
+    diag["xyz".index(spin_axis)] = r.inertia_spin_kgm2
+    b = ET.SubElement(parent, "body", {"name": name, "pos": _fmt(pos)})
+    _inertial(b, r.mass_kg, [0, 0, 0], diag=diag)
+
+
+def _payload_body(parent: ET.Element, params: RobotParams, collide: bool = True) -> None:
+    p = params.payload
+    if not p.present:
+        return
+    b = ET.SubElement(parent, "body", {"name": "payload", "pos": _fmt(params.payload_center_m())})
+    sx, sy, sz = p.size_m
+    m = p.mass_kg
+    _inertial(b, m, [0, 0, 0], diag=[m * (sy**2 + sz**2) / 12, m * (sx**2 + sz**2) / 12, m * (sx**2 + sy**2) / 12])
+    attrs = {"name": "payload", "type": "box", "size": _fmt(np.array(p.size_m) / 2), "rgba": "0.2 0.3 0.8 1"}
+    if not collide:
+        attrs.update(contype="0", conaffinity="0")
+    ET.SubElement(b, "geom", attrs)
+
+
+def joint_range(params: RobotParams, joint: str, side: float) -> tuple[float, float]:
+    """Joint range of a leg; the abad range mirrors on the right side."""
+    lo, hi = params.limits.range(joint)
+    if joint == "abad" and side < 0:
+        lo, hi = -hi, -lo
+    return lo, hi
+
+
+def _leg(trunk: ET.Element, params: RobotParams, leg: str) -> None:
+    g = params.leg
+    sx, sy = leg_signs(leg)
+    abad_pos = np.array(g.abad_location_m) * [sx, sy, 1]
+    _rotor_body(trunk, f"{leg}_abad_rotor", np.array(g.abad_rotor_location_m) * [sx, sy, 1], params, "x")
+    abad = ET.SubElement(trunk, "body", {"name": f"{leg}_abad", "pos": _fmt(abad_pos)})
+    ET.SubElement(abad, "joint", {"name": f"{leg}_abad", "axis": "1 0 0",
+                                  "range": _fmt(joint_range(params, "abad", sy)),
+                                  "armature": f"{params.rotor.reflected_inertia('abad'):.10g}"})
+    six = g.abad.inertia_kgm2 if sy > 0 else mirror_inertia_y(g.abad.inertia_kgm2)
+    _inertial(abad, g.abad.mass_kg, _mirror_y(g.abad.com_m, sy), six=six)
+    ET.SubElement(abad, "geom", {"name": f"{leg}_abad", "type": "cylinder", "size": f"{ABAD_RADIUS_M} 0.02",
+                                 "pos": _fmt([0, sy * 0.03, 0]), "euler": "1.5707963 0 0", "rgba": "0.3 0.3 0.3 1"})
+    _rotor_body(abad, f"{leg}_hip_rotor", _mirror_y(g.hip_rotor_location_m, sy), params, "y")
+    hip = ET.SubElement(abad, "body", {"name": f"{leg}_hip", "pos": _fmt(_mirror_y(g.hip_location_m, sy))})
+    ET.SubElement(hip, "joint", {"name": f"{leg}_hip", "axis": "0 1 0",
+                                 "range": _fmt(params.limits.range("hip")),
+                                 "armature": f"{params.rotor.reflected_inertia('hip'):.10g}"})
+    six = g.hip.inertia_kgm2 if sy > 0 else mirror_inertia_y(g.hip.inertia_kgm2)
+    _inertial(hip, g.hip.mass_kg, _mirror_y(g.hip.com_m, sy), six=six)
+    ET.SubElement(hip, "geom", {"name": f"{leg}_thigh", "type": "capsule", "size": f"{THIGH_RADIUS_M}",
+                                "fromto": _fmt([0, 0, 0, 0, 0, -g.hip.length_m]), "rgba": "0.7 0.7 0.7 1"})
+    ET.SubElement(hip, "site", {"name": f"{leg}_hip_site", "pos": "0 0 0", "size": "0.01"})
+    _rotor_body(hip, f"{leg}_knee_rotor", _mirror_y(g.knee_rotor_location_m, sy), params, "y")
+    knee = ET.SubElement(hip, "body", {"name": f"{leg}_knee", "pos": _fmt([0, 0, -g.hip.length_m])})
+    ET.SubElement(knee, "joint", {"name": f"{leg}_knee", "axis": "0 1 0",
+                                  "range": _fmt(params.limits.range("knee")),
+                                  "armature": f"{params.rotor.reflected_inertia('knee'):.10g}"})
+    six = g.knee.inertia_kgm2 if sy > 0 else mirror_inertia_y(g.knee.inertia_kgm2)
+    _inertial(knee, g.knee.mass_kg, _mirror_y(g.knee.com_m, sy), six=six)
+    r = g.foot_radius_m
+    ET.SubElement(knee, "geom", {"name": f"{leg}_shank", "type": "capsule", "size": f"{SHANK_RADIUS_M}",
+                                 "fromto": _fmt([0, 0, 0, 0, 0, -(g.knee.length_m - r)]), "rgba": "0.5 0.5 0.5 1"})
+    ET.SubElement(knee, "geom", {"name": f"{leg}_foot", "type": "sphere", "size": f"{r}", "class": "foot",
+                                 "pos": _fmt([0, 0, -g.knee.length_m]), "rgba": "0.1 0.1 0.1 1"})
+    ET.SubElement(knee, "site", {"name": f"{leg}_knee_site", "pos": "0 0 0", "size": "0.01"})
+    ET.SubElement(knee, "site", {"name": f"{leg}_foot_site", "pos": _fmt([0, 0, -g.knee.length_m]), "size": "0.01"})
+
+
+def home_qpos(params: RobotParams) -> np.ndarray:
+    """qpos of the standing pose on the floor: [xyz, quat wxyz, 12 joints (FL, FR, RL, RR)]."""
+    st = params.stance
+    legs = np.tile([0.0, st.hip_rad, st.knee_rad], 4)
+    return np.concatenate([[0.0, 0.0, params.standing_height_m(), 1.0, 0.0, 0.0, 0.0], legs])
+
+
+def _header(name: str) -> ET.Element:
+    root = ET.Element("mujoco", {"model": name})
+    ET.SubElement(root, "compiler", {"angle": "radian", "autolimits": "true"})
+    ET.SubElement(root, "option", {"timestep": f"{TIMESTEP_S}", "integrator": "implicitfast"})
+    default = ET.SubElement(root, "default")
+    ET.SubElement(default, "geom", {"contype": str(ROBOT_CONTYPE), "conaffinity": str(ROBOT_CONAFFINITY),
+                                    "condim": "3", "friction": "1.0 0.005 0.0001"})
+    foot = ET.SubElement(default, "default", {"class": "foot"})
+    ET.SubElement(foot, "geom", {"condim": "3", "friction": "1.0 0.005 0.0001"})
+    return root
+
+
+def robot_mjcf(params: RobotParams, name: str = "mini_cheetah") -> ET.Element:
+    """The 3D robot as an MJCF tree (no floor): call :func:`scene_mjcf` for a runnable scene."""
+    root = _header(name)
+    a = params.actuator
+    default = root.find("default")
+    ET.SubElement(default, "joint", {"damping": f"{a.joint_damping_nms_per_rad:.10g}",
+                                     "frictionloss": f"{a.joint_dry_friction_nm:.10g}"})
+    world = ET.SubElement(root, "worldbody")
+    trunk = ET.SubElement(world, "body", {"name": "trunk", "pos": _fmt([0, 0, params.standing_height_m()])})
+    ET.SubElement(trunk, "freejoint", {"name": "root"})
+    _inertial(trunk, params.body.mass_kg, [0, 0, 0], six=params.body.inertia_kgm2)
+    ET.SubElement(trunk, "geom", {"name": "trunk", "type": "box", "size": _fmt(np.array(params.body.size_m) / 2),
+                                  "rgba": "0.8 0.1 0.1 1"})
+    ET.SubElement(trunk, "site", {"name": "imu", "pos": "0 0 0", "size": "0.01"})
+    ET.SubElement(trunk, "site", {"name": "camera_mount", "pos": _fmt([params.body.size_m[0] / 2, 0, 0.03]),
+                                  "size": "0.01"})
+    _payload_body(trunk, params)
+    for leg in LEGS:
+        _leg(trunk, params, leg)
+    act = ET.SubElement(root, "actuator")
+    for leg in LEGS:
+        for j in JOINTS:
+            t = params.torque_max(j)
+            ET.SubElement(act, "motor", {"name": f"{leg}_{j}", "joint": f"{leg}_{j}", "ctrlrange": _fmt([-t, t])})
+    sensor = ET.SubElement(root, "sensor")
+    ET.SubElement(sensor, "framequat", {"name": "trunk_quat", "objtype": "site", "objname": "imu"})
+    ET.SubElement(sensor, "gyro", {"name": "trunk_gyro", "site": "imu"})
+    ET.SubElement(sensor, "accelerometer", {"name": "trunk_acc", "site": "imu"})
+    kf = ET.SubElement(root, "keyframe")
+    ET.SubElement(kf, "key", {"name": "home", "qpos": _fmt(home_qpos(params))})
+    return root
+
+
+def add_floor(root: ET.Element, size_m: float = 50.0) -> None:
+    """A floor plane at z = 0 (world collision class), a light and a skybox-free visual setup."""
+    asset = root.find("asset")
+    if asset is None:
+        asset = ET.Element("asset")
+        root.insert(3, asset)
+    ET.SubElement(asset, "texture", {"name": "grid", "type": "2d", "builtin": "checker", "width": "512",
+                                     "height": "512", "rgb1": "0.85 0.85 0.85", "rgb2": "0.7 0.7 0.7"})
+    ET.SubElement(asset, "material", {"name": "grid", "texture": "grid", "texrepeat": "2 2", "texuniform": "true"})
+    world = root.find("worldbody")
+    ET.SubElement(world, "light", {"name": "sun", "pos": "0 0 5", "dir": "0 0 -1", "directional": "true"})
+    floor = ET.Element("geom", {"name": "floor", "type": "plane", "size": f"{size_m} {size_m} 0.1",
+                                "material": "grid", "contype": str(WORLD_CONTYPE),
+                                "conaffinity": str(WORLD_CONAFFINITY)})
+    world.insert(0, floor)
+
+
+def scene_mjcf(params: RobotParams, name: str = "mini_cheetah_scene") -> ET.Element:
+    """The 3D robot on a floor plane, ready to load. Obstacles can be appended to worldbody
+    with :func:`world_geom_attrs` so they collide with the robot."""
+    root = robot_mjcf(params, name=name)
+    add_floor(root)
+    return root
+
+
+def world_geom_attrs(**attrs) -> dict:
+    """Attributes of an obstacle geom in the world collision class."""
+    out = {"contype": str(WORLD_CONTYPE), "conaffinity": str(WORLD_CONAFFINITY)}
+    out.update({k: str(v) for k, v in attrs.items()})
+    return out
+
+
+def to_xml(root: ET.Element) -> str:
+    """Serialize an MJCF tree (indented)."""
+    tree = ET.ElementTree(root)
+    ET.indent(tree, space="  ")
+    return ET.tostring(root, encoding="unicode")
+
+
+def load(root: ET.Element) -> mujoco.MjModel:
+    """Compile an MJCF tree into an MjModel."""
+    return mujoco.MjModel.from_xml_string(to_xml(root))
+
+
+def build_scene_model(params: RobotParams) -> mujoco.MjModel:
+    """The compiled 3D scene (robot on the floor)."""
+    return load(scene_mjcf(params))
+
+
+# ---- the planar twin ------------------------------------------------------------------
+
+PLANAR_JOINTS = ("x", "z", "pitch", "front_hip", "front_knee", "back_hip", "back_knee")
+
+
+def planar_twin_mjcf(params: RobotParams) -> ET.Element:
+    """The planar twin: every part of the 3D robot as its own body, but only 7 joints.
+
+    Both legs of one end hang on the same planar hip and knee hinges (one as the moving
+    body, its mirror image as a welded child), so MuJoCo sums the parts itself.
+    Damping and friction are left out: the twin checks D, C qd + G and the kinematics.
+    """
+    g = params.leg
+    root = ET.Element("mujoco", {"model": "mini_cheetah_planar_twin"})
+    ET.SubElement(root, "compiler", {"angle": "radian", "autolimits": "true"})
+    ET.SubElement(root, "option", {"timestep": f"{TIMESTEP_S}", "gravity": "0 0 -9.81"})
+    world = ET.SubElement(root, "worldbody")
+    trunk = ET.SubElement(world, "body", {"name": "trunk", "pos": "0 0 0"})
+    ET.SubElement(trunk, "joint", {"name": "x", "type": "slide", "axis": "1 0 0"})
+    ET.SubElement(trunk, "joint", {"name": "z", "type": "slide", "axis": "0 0 1"})
+    ET.SubElement(trunk, "joint", {"name": "pitch", "type": "hinge", "axis": "0 1 0"})
+    _inertial(trunk, params.body.mass_kg, [0, 0, 0], six=params.body.inertia_kgm2)
+    _payload_body(trunk, params, collide=False)
+    for end, sx in (("front", 1.0), ("back", -1.0)):
+        for sy in (1.0, -1.0):
+            side = "L" if sy > 0 else "R"
+            tag = f"{end}_{side}"
+            _rotor_body(trunk, f"{tag}_abad_rotor", np.array(g.abad_rotor_location_m) * [sx, sy, 1], params, "x")
+            abad = ET.SubElement(trunk, "body", {"name": f"{tag}_abad", "pos": _fmt(np.array(g.abad_location_m) * [sx, sy, 1])})
+            six = g.abad.inertia_kgm2 if sy > 0 else mirror_inertia_y(g.abad.inertia_kgm2)
+            _inertial(abad, g.abad.mass_kg, _mirror_y(g.abad.com_m, sy), six=six)
+            _rotor_body(abad, f"{tag}_hip_rotor", _mirror_y(g.hip_rotor_location_m, sy), params, "y")
+        hip_pos = np.array(g.abad_location_m) * [sx, 1, 1] + np.array(g.hip_location_m)
+        thigh = ET.SubElement(trunk, "body", {"name": f"{end}_thigh", "pos": _fmt(hip_pos)})
+        ET.SubElement(thigh, "joint", {"name": f"{end}_hip", "axis": "0 1 0",
+                                       "armature": f"{2 * params.rotor.reflected_inertia('hip'):.10g}"})
+        _inertial(thigh, g.hip.mass_kg, g.hip.com_m, six=g.hip.inertia_kgm2)
+        mirror = ET.SubElement(thigh, "body", {"name": f"{end}_thigh_mirror", "pos": _fmt([0, -2 * hip_pos[1], 0])})
+        _inertial(mirror, g.hip.mass_kg, _mirror_y(g.hip.com_m, -1), six=mirror_inertia_y(g.hip.inertia_kgm2))
+        _rotor_body(thigh, f"{end}_knee_rotor", g.knee_rotor_location_m, params, "y")
+        _rotor_body(mirror, f"{end}_knee_rotor_mirror", _mirror_y(g.knee_rotor_location_m, -1), params, "y")
+        ET.SubElement(thigh, "site", {"name": f"{end}_hip_site", "pos": "0 0 0"})
+        shank = ET.SubElement(thigh, "body", {"name": f"{end}_shank", "pos": _fmt([0, 0, -g.hip.length_m])})
+        ET.SubElement(shank, "joint", {"name": f"{end}_knee", "axis": "0 1 0",
+                                       "armature": f"{2 * params.rotor.reflected_inertia('knee'):.10g}"})
+        _inertial(shank, g.knee.mass_kg, g.knee.com_m, six=g.knee.inertia_kgm2)
+        smirror = ET.SubElement(shank, "body", {"name": f"{end}_shank_mirror", "pos": _fmt([0, -2 * hip_pos[1], 0])})
+        _inertial(smirror, g.knee.mass_kg, _mirror_y(g.knee.com_m, -1), six=mirror_inertia_y(g.knee.inertia_kgm2))
+        ET.SubElement(shank, "site", {"name": f"{end}_knee_site", "pos": "0 0 0"})
+        ET.SubElement(shank, "site", {"name": f"{end}_foot_site", "pos": _fmt([0, 0, -g.knee.length_m])})
+    return root
+
+
+def build_planar_twin(params: RobotParams) -> mujoco.MjModel:
+    """The compiled planar twin."""
+    return load(planar_twin_mjcf(params))

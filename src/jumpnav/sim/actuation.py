@@ -1,0 +1,38 @@
+"""Torque limits of the Mini Cheetah's actuators, applied every simulation step.
+
+MuJoCo's ``ctrlrange`` clamps at the static joint torque limit (18 / 18 / 28 N m). The
+torque-speed curve (back-EMF against the battery, see
+:meth:`jumpnav.robot.params.RobotParams.torque_limits_at_speed`) depends on the joint speed,
+so it is applied here, vectorized over the 12 joints, before torques are written to ``ctrl``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from jumpnav.robot.params import JOINTS, LEGS, RobotParams
+
+
+class TorqueLimiter:
+    """Clamps 12 joint torques (FL abad .. RR knee) to what the motors can give at a speed."""
+
+    def __init__(self, params: RobotParams, strength: float = 1.0):
+        """``strength`` scales the motor torque (1.0 nominal), for robustness trials."""
+        a = params.actuator
+        n = np.array([params.rotor.gear_ratio(j) for _leg in LEGS for j in JOINTS])
+        self.tau_max = strength * np.array([params.torque_max(j) for _leg in LEGS for j in JOINTS])
+        self._k = strength * n * 1.5 * a.motor_kt_nm_per_a / a.motor_resistance_ohm
+        self._bemf = 2.0 * a.motor_kt_nm_per_a * n
+        self._v = a.battery_voltage_v
+
+    def limits(self, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(lo, hi) available torques [N m] at joint speeds qd [rad/s]."""
+        e = self._bemf * qd
+        hi = np.minimum(self.tau_max, self._k * (self._v - e))
+        lo = np.maximum(-self.tau_max, self._k * (-self._v - e))
+        return lo, hi
+
+    def clamp(self, tau: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """Torques the motors actually deliver for commanded ``tau`` at speeds ``qd``."""
+        lo, hi = self.limits(qd)
+        return np.minimum(np.maximum(tau, lo), hi)
