@@ -1,0 +1,235 @@
+"""The 1 kHz jump controller of paper section VI-A: an optimized planar jump played on the
+3D Mini Cheetah by joint PD with feed-forward torque,
+
+    tau = tau_des + Kp,i (q_des - q) + Kd,i (qd_des - qd)            (eq. 18)
+
+* q_des, qd_des, tau_des are the planar reference linearly interpolated at 1 kHz; the
+  planar front (back) leg drives both front (back) legs, each taking half the lumped torque;
+  the abad joints are held at zero.
+* Gains are scheduled per phase; over the landing phase they are interpolated from the
+  landing-start to the landing-end gains and the feed-forward torque is scaled by lambda.
+* Before the jump the robot goes smoothly from the pose it stands in to the trajectory's
+  first pose (the crouch), fading in that pose's feed-forward torque, and holds it a moment.
+* After the trajectory a stand controller brings the joints back to the pose the robot
+  stood in when the controller started, and holds it.
+
+The whole timeline (crouch, jump, stand) is built once in :meth:`JumpController.start`,
+as arrays on the 1 kHz grid, so :meth:`JumpController.compute` is an index and one PD line.
+
+Usage inside any MuJoCo loop (the robot standing at the take-off point, yaw aligned)::
+
+    ctrl = JumpController(params, reference, JumpGains())
+    ctrl.start(data.time, data)                      # reads the current joint angles
+    while not ctrl.done:
+        tau = limiter.clamp(ctrl.compute(data, data.time), qd)   # 12 torques, FL abad .. RR knee
+        ...
+
+Joint order everywhere: FL, FR, RL, RR x abad, hip, knee (see :mod:`jumpnav.robot.params`).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from jumpnav.control.jump_gains import JumpGains, PhaseGains
+from jumpnav.control.jump_reference import PHASE_NAMES, JumpReference
+from jumpnav.errors import ModelError, ParameterError
+from jumpnav.robot.params import JOINTS, LEGS, RobotParams
+
+CONTROL_DT_S = 0.001
+"""Control period [s] (1 kHz, the paper's rate)."""
+STAGES = ("crouch",) + tuple(PHASE_NAMES[p] for p in (1, 2, 3, 4)) + ("stand",)
+"""Names reported by :attr:`JumpController.phase`, in the order they happen."""
+
+# planar column (3..6) of each leg's hip and knee
+_PLANAR_COLUMN = {("F", "hip"): 3, ("F", "knee"): 4, ("R", "hip"): 5, ("R", "knee"): 6}
+
+
+def _smoothstep(s: np.ndarray) -> np.ndarray:
+    s = np.clip(s, 0.0, 1.0)
+    return s * s * (3.0 - 2.0 * s)
+
+
+def planar_to_legs(a: np.ndarray, scale: float = 1.0) -> np.ndarray:
+    """(n, 4) planar joint values (front hip, front knee, back hip, back knee) -> (n, 12) per
+    leg joint, abad 0, both legs of one end equal, each value times ``scale``."""
+    a = np.atleast_2d(a)
+    out = np.zeros((a.shape[0], 12))
+    for i, leg in enumerate(LEGS):
+        end = leg[0]
+        for j, joint in enumerate(JOINTS):
+            if joint != "abad":
+                out[:, 3 * i + j] = scale * a[:, _PLANAR_COLUMN[(end, joint)] - 3]
+    return out
+
+
+def _gain_rows(g: PhaseGains, abad_kp: float, abad_kd: float) -> tuple[np.ndarray, np.ndarray]:
+    kp = np.tile([abad_kp, g.kp_hip, g.kp_knee], 4)
+    kd = np.tile([abad_kd, g.kd_hip, g.kd_knee], 4)
+    return kp, kd
+
+
+class JumpController:
+    """Plays one jump: crouch, the four phases of the reference, then a stand hold.
+
+    Args:
+        params: the robot (only used for names and checks).
+        reference: the validated trajectory.
+        gains: gains and timing.
+        dt_s: control period [s] (1 ms).
+    """
+
+    def __init__(self, params: RobotParams, reference: JumpReference, gains: JumpGains | None = None,
+                 dt_s: float = CONTROL_DT_S):
+        if not isinstance(reference, JumpReference):
+            raise ParameterError(f"reference must be a JumpReference (see load_reference), got "
+                                 f"{type(reference).__name__}")
+        self.params = params
+        self.reference = reference
+        self.gains = gains if gains is not None else JumpGains()
+        self.dt_s = float(dt_s)
+        self.ref = reference.resample(self.dt_s)
+        self._qpos_adr: np.ndarray | None = None
+        self._dof_adr: np.ndarray | None = None
+        self._t0: float | None = None
+        self._last_k = 0
+        self._jump_arrays()
+        g = self.gains
+        n_c, n_s = int(round(g.crouch_s / dt_s)), int(round(g.settle_s / dt_s))
+        n_b = max(int(round(g.stand_blend_s / dt_s)), 1)
+        self.timeline_duration_s = (n_c + n_s + len(self._jump_q) + n_b - 1) * self.dt_s
+        """Time from :meth:`start` until the stand pose is reached and held [s]."""
+
+    # ---- the jump part of the timeline, independent of the starting pose ---------
+    def _jump_arrays(self) -> None:
+        r, g = self.ref, self.gains
+        n = len(r.t_s)
+        self._jump_q = planar_to_legs(r.q[:, 3:])
+        self._jump_qd = planar_to_legs(r.qd[:, 3:])
+        ff = planar_to_legs(r.tau_nm, scale=0.5 * g.ff_scale)
+        kp = np.zeros((n, 12))
+        kd = np.zeros((n, 12))
+        t_land = r.landing_start_s
+        t_end = r.duration_s
+        for k in range(n):
+            p = int(r.phase[k])
+            if p < 4:
+                kp[k], kd[k] = _gain_rows(g.phase(p), g.abad_kp, g.abad_kd)
+            else:
+                s = 0.0 if t_end <= t_land else (r.t_s[k] - t_land) / (t_end - t_land)
+                kp[k], kd[k] = _gain_rows(g.landing_start.blend(g.landing_end, float(np.clip(s, 0, 1))),
+                                          g.abad_kp, g.abad_kd)
+                ff[k] *= g.landing_ff_scale
+        self._jump_ff, self._jump_kp, self._jump_kd = ff, kp, kd
+        self._jump_stage = r.phase.astype(int)  # 1..4 -> STAGES index
+
+    # ---- starting ----------------------------------------------------------------
+    def bind(self, model: mujoco.MjModel) -> None:
+        """Resolve the 12 joints of ``model`` by name (called by :meth:`start`)."""
+        try:
+            jids = [model.joint(f"{leg}_{j}").id for leg in LEGS for j in JOINTS]
+        except KeyError as e:
+            raise ModelError(f"model has no Mini Cheetah joint {e}") from None
+        self._qpos_adr = np.array([model.jnt_qposadr[j] for j in jids])
+        self._dof_adr = np.array([model.jnt_dofadr[j] for j in jids])
+
+    def start(self, t0_s: float, data: mujoco.MjData | None = None, q_stand: np.ndarray | None = None) -> None:
+        """Begin the crouch at time ``t0_s`` from the pose the robot is in.
+
+        The standing pose is read from ``data`` (its joints resolved by name) or given as
+        12 joint angles ``q_stand``. The stand after landing returns to it.
+        """
+        if data is not None:
+            self.bind(data.model)
+            q_stand = data.qpos[self._qpos_adr].copy()
+        if q_stand is None:
+            raise ParameterError("start() needs the MuJoCo data or the 12 standing joint angles q_stand")
+        q_stand = np.asarray(q_stand, float)
+        if q_stand.shape != (12,) or not np.all(np.isfinite(q_stand)):
+            raise ParameterError(f"q_stand must be 12 finite joint angles, got shape {q_stand.shape}")
+        self._t0 = float(t0_s)
+        self._last_k = 0
+        self._build_timeline(q_stand)
+
+    def _build_timeline(self, q_stand: np.ndarray) -> None:
+        g, dt = self.gains, self.dt_s
+        kp_stand, kd_stand = _gain_rows(g.stand, g.abad_kp, g.abad_kd)
+        kp_1, kd_1 = _gain_rows(g.all_feet, g.abad_kp, g.abad_kd)
+        # crouch: smooth move to the first pose, feed-forward faded in, then a settle with
+        # the gains blended to the phase-1 gains
+        n_c = int(round(g.crouch_s / dt))
+        n_s = int(round(g.settle_s / dt))
+        s_move = _smoothstep(np.arange(n_c) / max(n_c, 1))[:, None]
+        q0, ff0 = self._jump_q[0], self._jump_ff[0]
+        c_q = np.vstack([q_stand + s_move * (q0 - q_stand), np.tile(q0, (n_s, 1))])
+        ds = np.gradient(_smoothstep(np.arange(n_c) / max(n_c, 1)), dt) if n_c > 1 else np.zeros(n_c)
+        c_qd = np.vstack([ds[:, None] * (q0 - q_stand), np.tile(self._jump_qd[0], (n_s, 1))])
+        c_ff = np.vstack([s_move * ff0, np.tile(ff0, (n_s, 1))])
+        s_gain = _smoothstep(np.arange(n_s) / max(n_s, 1))[:, None]
+        c_kp = np.vstack([np.tile(kp_stand, (n_c, 1)), kp_stand + s_gain * (kp_1 - kp_stand)])
+        c_kd = np.vstack([np.tile(kd_stand, (n_c, 1)), kd_stand + s_gain * (kd_1 - kd_stand)])
+        # stand: from the last pose back to the standing pose, feed-forward faded out,
+        # gains blended from the landing-end gains to the stand gains
+        n_b = max(int(round(g.stand_blend_s / dt)), 1)
+        s_b = _smoothstep(np.arange(1, n_b + 1) / n_b)[:, None]
+        qe, ffe = self._jump_q[-1], self._jump_ff[-1]
+        kpe, kde = self._jump_kp[-1], self._jump_kd[-1]
+        b_q = qe + s_b * (q_stand - qe)
+        b_qd = np.gradient(s_b[:, 0], dt)[:, None] * (q_stand - qe) if n_b > 1 else np.zeros((1, 12))
+        b_ff = (1 - s_b) * ffe
+        b_kp = kpe + s_b * (kp_stand - kpe)
+        b_kd = kde + s_b * (kd_stand - kde)
+        self._q = np.vstack([c_q, self._jump_q, b_q])
+        self._qd = np.vstack([c_qd, self._jump_qd, b_qd])
+        self._ff = np.vstack([c_ff, self._jump_ff, b_ff])
+        self._kp = np.vstack([c_kp, self._jump_kp, b_kp])
+        self._kd = np.vstack([c_kd, self._jump_kd, b_kd])
+        n_j = len(self._jump_q)
+        self._stage = np.concatenate([np.zeros(n_c + n_s, int), self._jump_stage, np.full(n_b, 5)])
+        self.jump_start_s = (n_c + n_s) * dt
+        """Time from :meth:`start` to the first sample of the trajectory [s]."""
+        self.jump_end_s = (n_c + n_s + n_j - 1) * dt
+        """Time from :meth:`start` to the last sample of the trajectory [s]."""
+        self.duration_s = (len(self._stage) - 1) * dt
+        """Time from :meth:`start` until the stand pose is reached and held [s]."""
+
+    # ---- running -------------------------------------------------------------------
+    def _index(self, t_s: float) -> int:
+        if self._t0 is None:
+            raise ParameterError("JumpController.start() must be called before compute()")
+        k = int(round((t_s - self._t0) / self.dt_s))
+        return min(max(k, 0), len(self._stage) - 1)
+
+    def desired(self, t_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(q_des, qd_des, tau_ff, kp, kd), each 12 values, at time ``t_s``."""
+        k = self._index(t_s)
+        return self._q[k], self._qd[k], self._ff[k], self._kp[k], self._kd[k]
+
+    def compute_from_state(self, q: np.ndarray, qd: np.ndarray, t_s: float) -> np.ndarray:
+        """Eq. 18 for 12 measured joint angles and speeds at time ``t_s`` -> 12 torques [N m]
+        (not yet clamped to the motors: pass them through a TorqueLimiter)."""
+        k = self._index(t_s)
+        self._last_k = k
+        return self._ff[k] + self._kp[k] * (self._q[k] - q) + self._kd[k] * (self._qd[k] - qd)
+
+    def compute(self, data: mujoco.MjData, t_s: float | None = None) -> np.ndarray:
+        """Eq. 18 on the joints of ``data`` at time ``t_s`` (default ``data.time``)."""
+        if self._qpos_adr is None:
+            self.bind(data.model)
+        t = data.time if t_s is None else t_s
+        return self.compute_from_state(data.qpos[self._qpos_adr], data.qvel[self._dof_adr], t)
+
+    @property
+    def phase(self) -> str:
+        """Stage of the last :meth:`compute`: crouch, all_feet, rear_feet, flight, landing, stand."""
+        return STAGES[int(self._stage[self._last_k])] if self._t0 is not None else "idle"
+
+    def phase_at(self, t_s: float) -> str:
+        """Stage at time ``t_s``."""
+        return STAGES[int(self._stage[self._index(t_s)])]
+
+    @property
+    def done(self) -> bool:
+        """True once the stand pose is reached (the controller keeps holding it)."""
+        return self._t0 is not None and self._last_k >= len(self._stage) - 1

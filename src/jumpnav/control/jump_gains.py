@@ -1,0 +1,98 @@
+"""Gains and timing of the jump controller (paper section VI-A, eq. 18).
+
+Gains are per leg joint (one 3D leg, not the lumped planar leg): a proportional gain
+[N m/rad] and a derivative gain [N m s/rad] for the hip and the knee, scheduled per phase.
+Over the landing phase they are interpolated from ``landing_start`` to ``landing_end`` and
+the feed-forward torque is scaled by ``landing_ff_scale`` (the paper's lambda). The abad
+joints are held at zero with their own gains throughout.
+
+Defaults follow the published Mini Cheetah playback (MIT Cheetah-Software jump controllers:
+Kp 10, Kd 1 during the jump, Kp 20-25, Kd 1.5-2 on landing) and were then tuned in MuJoCo
+(see ``benchmarks/jump_sim.py`` and docs/jump_control.md).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+from jumpnav.errors import ParameterError
+
+
+@dataclass(frozen=True)
+class PhaseGains:
+    """Joint PD gains of one phase, for one leg's hip and knee.
+
+    Attributes:
+        kp_hip, kp_knee: proportional gains [N m/rad].
+        kd_hip, kd_knee: derivative gains [N m s/rad].
+    """
+
+    kp_hip: float
+    kd_hip: float
+    kp_knee: float
+    kd_knee: float
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ParameterError(f"gain {f.name} must be a finite number >= 0, got {v!r}")
+
+    def blend(self, other: "PhaseGains", s: float) -> "PhaseGains":
+        """Linear blend, s = 0 gives self, s = 1 gives other."""
+        return PhaseGains(*((1 - s) * getattr(self, f.name) + s * getattr(other, f.name) for f in fields(self)))
+
+
+@dataclass(frozen=True)
+class JumpGains:
+    """Everything the jump controller can be tuned with.
+
+    Attributes:
+        all_feet, rear_feet, flight: gains of phases 1-3.
+        landing_start, landing_end: gains at the start and end of the landing phase
+            (interpolated linearly over its duration).
+        stand: gains of the stand that holds the robot after landing (and during the crouch).
+        abad_kp [N m/rad], abad_kd [N m s/rad]: abad hold gains, all phases.
+        landing_ff_scale: lambda, the feed-forward torque factor over the landing phase [-].
+        ff_scale: factor on the whole feed-forward torque [-] (1.0; lowered only to test
+            that a too-weak jump is detected).
+        crouch_s: time to move from the standing pose to the trajectory's first pose [s].
+        settle_s: time holding the first pose before the jump starts [s].
+        stand_blend_s: time to move from the last trajectory pose back to the standing
+            pose after landing [s].
+    """
+
+    all_feet: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
+    rear_feet: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
+    flight: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
+    landing_start: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.5, 20.0, 1.5))
+    landing_end: PhaseGains = field(default_factory=lambda: PhaseGains(40.0, 2.0, 40.0, 2.0))
+    stand: PhaseGains = field(default_factory=lambda: PhaseGains(60.0, 2.0, 60.0, 2.0))
+    abad_kp: float = 40.0
+    abad_kd: float = 1.0
+    landing_ff_scale: float = 0.5
+    ff_scale: float = 1.0
+    crouch_s: float = 0.5
+    settle_s: float = 0.2
+    stand_blend_s: float = 0.4
+
+    def __post_init__(self):
+        for name in ("all_feet", "rear_feet", "flight", "landing_start", "landing_end", "stand"):
+            if not isinstance(getattr(self, name), PhaseGains):
+                raise ParameterError(f"{name} must be PhaseGains, got {type(getattr(self, name)).__name__}")
+        for name in ("abad_kp", "abad_kd", "crouch_s", "settle_s", "stand_blend_s"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ParameterError(f"{name} must be a finite number >= 0, got {v!r}")
+        for name in ("landing_ff_scale", "ff_scale"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 <= v <= 2):
+                raise ParameterError(f"{name} must be a factor in [0, 2], got {v!r}")
+
+    def phase(self, number: int) -> PhaseGains:
+        """Gains of phases 1-3 by number (the landing phase is interpolated)."""
+        try:
+            return {1: self.all_feet, 2: self.rear_feet, 3: self.flight}[number]
+        except KeyError:
+            raise ParameterError(f"phase must be 1, 2 or 3 for fixed gains, got {number!r}") from None

@@ -1,0 +1,122 @@
+"""Robustness of a window jump: many simulated jumps, each with a random perturbation of the
+robot and the world the plan did not know about (issue 4, paper section VII).
+
+Each trial draws, from ``np.random.default_rng(seed)``:
+
+* trunk mass and inertia x U(0.9, 1.1), payload mass x U(0.9, 1.1);
+* the payload's position on the body shifted by U(+-2 cm) along x and U(+-1 cm) along y;
+* the friction coefficient U(0.4, 1.0);
+* the motor strength U(0.9, 1.1) (the TorqueLimiter's torque factor);
+* a control latency U(0, 2 ms) (rounded to the 0.5 ms physics step);
+* a touchdown timing shift U(+-20 ms), made by raising or lowering the landing ground by
+  the distance the feet fall in that time at the planned touchdown speed.
+
+A trial succeeds when the jump clears the window without touching it and lands upright.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+
+import numpy as np
+
+from jumpnav.control.jump_gains import JumpGains
+from jumpnav.control.jump_reference import JumpReference
+from jumpnav.errors import ParameterError
+from jumpnav.robot.params import RobotParams
+from jumpnav.robot.planar import PlanarModel
+from jumpnav.sim.jump_sim import JumpPerturbation, JumpSimConfig, JumpSimResult, simulate_jump
+
+
+@dataclass(frozen=True)
+class PerturbationRanges:
+    """Half-widths / ranges of the trial perturbations (see the module docstring)."""
+
+    mass_rel: float = 0.10
+    payload_x_m: float = 0.02
+    payload_y_m: float = 0.01
+    friction: tuple[float, float] = (0.4, 1.0)
+    strength_rel: float = 0.10
+    latency_s: tuple[float, float] = (0.0, 0.002)
+    touchdown_s: float = 0.020
+
+    def __post_init__(self):
+        for name in ("mass_rel", "payload_x_m", "payload_y_m", "strength_rel", "touchdown_s"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise ParameterError(f"{name} must be >= 0, got {v!r}")
+        for name in ("friction", "latency_s"):
+            lo, hi = getattr(self, name)
+            if not (np.isfinite(lo) and np.isfinite(hi) and 0 <= lo <= hi):
+                raise ParameterError(f"{name} must be a range (lo, hi) with 0 <= lo <= hi, got {(lo, hi)!r}")
+
+
+@dataclass(frozen=True)
+class RobustnessReport:
+    """Outcome of the trials: success rate, failure reason -> count, and every trial's result."""
+
+    trials: int
+    success_rate: float
+    failures: dict
+    seed: int
+    results: tuple
+
+    def to_dict(self) -> dict:
+        return {"trials": self.trials, "success_rate": self.success_rate, "failures": dict(self.failures),
+                "seed": self.seed}
+
+
+def touchdown_fall_speed_m_s(params: RobotParams, reference: JumpReference) -> float:
+    """Downward speed of the lowest foot at the planned touchdown [m/s] (at least 0.3)."""
+    model = PlanarModel(params)
+    k = int(np.flatnonzero(reference.phase == 4)[0])
+    k0 = max(k - 1, 0)  # the last flight sample, the speed just before contact
+    q, qd = reference.q[k0], reference.qd[k0]
+    vz = []
+    for foot in ("front", "back"):
+        J = np.asarray(getattr(model, f"J_{foot}")(q))
+        vz.append(float((J @ qd)[1]))
+    return max(0.3, -min(vz))
+
+
+def sample_perturbation(rng: np.random.Generator, ranges: PerturbationRanges, fall_speed_m_s: float,
+                        has_payload: bool) -> tuple[JumpPerturbation, float]:
+    """One random perturbation and the touchdown shift it stands for [s]."""
+    dt_td = float(rng.uniform(-ranges.touchdown_s, ranges.touchdown_s))
+    pert = JumpPerturbation(
+        body_mass_scale=float(rng.uniform(1 - ranges.mass_rel, 1 + ranges.mass_rel)),
+        payload_mass_scale=float(rng.uniform(1 - ranges.mass_rel, 1 + ranges.mass_rel)) if has_payload else 1.0,
+        payload_offset_m=(float(rng.uniform(-ranges.payload_x_m, ranges.payload_x_m)),
+                          float(rng.uniform(-ranges.payload_y_m, ranges.payload_y_m))) if has_payload else (0.0, 0.0),
+        friction=float(rng.uniform(*ranges.friction)),
+        strength=float(rng.uniform(1 - ranges.strength_rel, 1 + ranges.strength_rel)),
+        latency_s=float(rng.uniform(*ranges.latency_s)),
+        # an earlier touchdown (dt < 0) is a higher landing ground
+        ground_dz_m=-dt_td * fall_speed_m_s,
+    )
+    return pert, dt_td
+
+
+def run_robustness(params: RobotParams, reference: JumpReference, trials: int = 100, seed: int = 0,
+                   gains: JumpGains | None = None, ranges: PerturbationRanges | None = None,
+                   config: JumpSimConfig | None = None, progress=None) -> RobustnessReport:
+    """Simulate ``trials`` perturbed jumps; ``progress(i, result)`` is called after each."""
+    if not (isinstance(trials, int) and trials >= 1):
+        raise ParameterError(f"trials must be a whole number >= 1, got {trials!r}")
+    ranges = ranges or PerturbationRanges()
+    rng = np.random.default_rng(seed)
+    fall = touchdown_fall_speed_m_s(params, reference)
+    results: list[JumpSimResult] = []
+    reasons: Counter = Counter()
+    for i in range(trials):
+        pert, _ = sample_perturbation(rng, ranges, fall, params.payload.present)
+        res, _log, _scene = simulate_jump(params, reference, gains=gains, perturbation=pert, config=config)
+        results.append(res)
+        for r in res.failures:
+            reasons[r] += 1
+        if progress is not None:
+            progress(i, res)
+    ok = sum(r.success for r in results)
+    return RobustnessReport(trials=trials, success_rate=ok / trials, failures=dict(reasons), seed=seed,
+                            results=tuple(results))

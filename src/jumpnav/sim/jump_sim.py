@@ -1,0 +1,428 @@
+"""A window jump in MuJoCo: stand -> crouch -> jump -> land -> stand, with the 3D robot
+under its torque and torque-speed limits (a :class:`TorqueLimiter` on every control step).
+
+The robot stands at the trajectory's start (world x = the planar x), the window's bars and
+posts in front of it (:mod:`jumpnav.sim.jump_scene`). The jump controller
+(:mod:`jumpnav.control.jump_controller`) runs at 1 kHz, two 0.5 ms physics steps per control
+step. On every physics step the contacts between any robot geom and any window geom are
+counted (a jump that touches the window fails however it lands), and near the window the
+true distance from each robot geom to each bar is measured with ``mj_geomDistance``.
+
+Perturbations (for the robustness trials, :class:`JumpPerturbation`): body and payload mass,
+payload position, friction, motor strength, control latency, and the landing ground height
+(which moves the touchdown earlier or later). The controller is never told about them.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+
+import mujoco
+import numpy as np
+
+from jumpnav.control.jump_controller import CONTROL_DT_S, STAGES, JumpController
+from jumpnav.control.jump_gains import JumpGains
+from jumpnav.control.jump_reference import JumpReference
+from jumpnav.errors import ParameterError
+from jumpnav.robot.mjcf import home_qpos
+from jumpnav.robot.params import JOINTS, LEGS, RobotParams
+from jumpnav.sim.actuation import TorqueLimiter
+from jumpnav.sim.indexing import RobotIndex, joint_names
+from jumpnav.sim.jump_scene import WindowScene, build_window_scene
+
+UPRIGHT_LIMIT_DEG = 20.0
+"""Largest roll or pitch after landing of a jump that landed upright [deg]."""
+STILL_SPEED_M_S = 0.05
+"""Largest trunk speed over the last 0.2 s of a robot standing still [m/s]."""
+STILL_RATE_RAD_S = 0.3
+"""Largest trunk angular rate over the last 0.2 s of a robot standing still [rad/s]."""
+CLEARANCE_CAP_M = 0.3
+"""Bar clearances are measured up to this distance [m] (beyond it: reported as the cap)."""
+STAND_KP, STAND_KD = 60.0, 2.0
+"""Joint PD of the stand before the jump controller starts [N m/rad, N m s/rad]."""
+
+
+@dataclass(frozen=True)
+class JumpPerturbation:
+    """Differences between the simulated robot/world and the one the jump was planned for.
+
+    Attributes:
+        body_mass_scale: factor on the trunk's mass and inertia [-].
+        payload_mass_scale: factor on the payload's mass and inertia [-].
+        payload_offset_m: shift of the payload on the body's top face (x, y) [m].
+        friction: sliding friction coefficient of every geom (None: the model's, 1.0) [-].
+        strength: motor strength factor of the TorqueLimiter [-].
+        latency_s: control latency [s], rounded to the 0.5 ms physics step: the controller
+            sees the joint state of that long ago.
+        ground_dz_m: height of the landing ground relative to the take-off ground [m].
+    """
+
+    body_mass_scale: float = 1.0
+    payload_mass_scale: float = 1.0
+    payload_offset_m: tuple[float, float] = (0.0, 0.0)
+    friction: float | None = None
+    strength: float = 1.0
+    latency_s: float = 0.0
+    ground_dz_m: float = 0.0
+
+    def __post_init__(self):
+        for name in ("body_mass_scale", "payload_mass_scale", "strength"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and 0.2 <= v <= 5.0):
+                raise ParameterError(f"{name} must be a factor in [0.2, 5], got {v!r}")
+        if self.friction is not None and not (np.isfinite(self.friction) and 0.05 <= self.friction <= 3.0):
+            raise ParameterError(f"friction must be in [0.05, 3], got {self.friction!r}")
+        if not (np.isfinite(self.latency_s) and 0.0 <= self.latency_s <= 0.02):
+            raise ParameterError(f"latency_s must be in [0, 0.02] s, got {self.latency_s!r}")
+        if len(self.payload_offset_m) != 2 or not all(np.isfinite(self.payload_offset_m)):
+            raise ParameterError(f"payload_offset_m must be (x, y) in m, got {self.payload_offset_m!r}")
+
+
+@dataclass(frozen=True)
+class JumpSimConfig:
+    """Timing of a simulated jump.
+
+    Attributes:
+        stand_s: standing still before the controller starts [s].
+        after_s: simulated time after the controller's stand pose is reached [s].
+        window_width_m: opening width of the window along y [m].
+    """
+
+    stand_s: float = 0.3
+    after_s: float = 0.6
+    window_width_m: float = 0.6
+
+    def __post_init__(self):
+        for name in ("stand_s", "after_s", "window_width_m"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise ParameterError(f"{name} must be >= 0, got {v!r}")
+
+
+@dataclass
+class JumpLog:
+    """What happened, at every control step (1 kHz), from the controller's start.
+
+    Arrays: t_s (n), stage (n, index into STAGES), q, qd, q_des, qd_des, tau_ff (the planned
+    feed-forward torque of the leg joint), tau_cmd (eq. 18), tau (applied, after the limits) (n, 12),
+    base (n, 3: x, z, pitch), roll_pitch_deg (n, 2); ref_t_s is the time of the
+    trajectory's first sample on the same clock.
+    """
+
+    t_s: np.ndarray
+    stage: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    q_des: np.ndarray
+    qd_des: np.ndarray
+    tau_ff: np.ndarray
+    tau_cmd: np.ndarray
+    tau: np.ndarray
+    base: np.ndarray
+    roll_pitch_deg: np.ndarray
+    ref_t_s: float
+
+
+@dataclass(frozen=True)
+class JumpSimResult:
+    """The outcome of one simulated jump (``to_dict`` gives the JSON summary).
+
+    Attributes:
+        success: cleared, no window contact, landed upright.
+        cleared: the whole robot ended past the window's far face.
+        window_contacts: MuJoCo contacts between a robot geom and a window geom, summed
+            over all physics steps (0 for a clean jump).
+        min_bar_clearance_m: smallest distance from any robot geom to any bar (capped at
+            CLEARANCE_CAP_M).
+        landed_upright: roll and pitch within 20 deg from touchdown on, standing still at
+            the end, and no part but the feet on the ground.
+        rest_x_m: trunk x at the end [m].
+        max_joint_error_rad: per joint name, max |q_des - q| over the jump.
+        max_base_error: max |error| of the trunk x, z [m] and pitch [rad] against the plan.
+        torque_saturation_fraction: fraction of the jump's control steps in which at least
+            one joint command was cut by the torque limits.
+        liftoff_s, touchdown_s: measured times from the trajectory's start [s] (None: not seen).
+        planned_liftoff_s, planned_touchdown_s: the plan's [s].
+        max_roll_deg, max_pitch_deg: largest |roll|, |pitch| after touchdown [deg].
+        wall_time_s, sim_time_s, realtime_factor: cost of the simulation loop.
+        failures: reasons when it did not succeed.
+    """
+
+    success: bool
+    cleared: bool
+    window_contacts: int
+    min_bar_clearance_m: float
+    landed_upright: bool
+    rest_x_m: float
+    max_joint_error_rad: dict
+    max_base_error: dict
+    torque_saturation_fraction: float
+    liftoff_s: float | None
+    touchdown_s: float | None
+    planned_liftoff_s: float
+    planned_touchdown_s: float
+    max_roll_deg: float
+    max_pitch_deg: float
+    body_ground_contacts: int
+    wall_time_s: float
+    sim_time_s: float
+    realtime_factor: float
+    payload_kg: float
+    perturbation: dict
+    failures: tuple = field(default_factory=tuple)
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["failures"] = list(self.failures)
+        return d
+
+
+def _apply_perturbation(model: mujoco.MjModel, p: JumpPerturbation) -> None:
+    trunk = model.body("trunk").id
+    model.body_mass[trunk] *= p.body_mass_scale
+    model.body_inertia[trunk] *= p.body_mass_scale
+    try:
+        pay = model.body("payload").id
+    except KeyError:
+        pay = None
+    if pay is not None:
+        model.body_mass[pay] *= p.payload_mass_scale
+        model.body_inertia[pay] *= p.payload_mass_scale
+        model.body_pos[pay, 0] += p.payload_offset_m[0]
+        model.body_pos[pay, 1] += p.payload_offset_m[1]
+    if p.friction is not None:
+        model.geom_friction[:, 0] = p.friction
+
+
+def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGains | None = None,
+                  perturbation: JumpPerturbation | None = None, config: JumpSimConfig | None = None,
+                  recorder=None) -> tuple[JumpSimResult, JumpLog, WindowScene]:
+    """Run one jump in MuJoCo and measure it.
+
+    Args:
+        params: the robot as simulated (its payload included); the reference was planned
+            for some robot, which need not be this one.
+        reference: the trajectory to play.
+        gains: controller gains (default :class:`JumpGains`).
+        perturbation: differences of the simulated world (default none).
+        config: timing.
+        recorder: optional object with ``capture(model, data)`` and ``fps``, called at that
+            rate (video frames).
+
+    Returns:
+        (result, log, scene).
+    """
+    gains = gains or JumpGains()
+    pert = perturbation or JumpPerturbation()
+    cfg = config or JumpSimConfig()
+    x0 = float(reference.q[0, 0])
+    scene: WindowScene = build_window_scene(params, reference.obstacles_m, window_width_m=cfg.window_width_m,
+                                            ground_dz_m=pert.ground_dz_m)
+    model = scene.model
+    _apply_perturbation(model, pert)
+    data = mujoco.MjData(model)
+    idx = RobotIndex.from_model(model)
+    qpos0 = home_qpos(params)
+    qpos0[0] = x0
+    data.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 7] = qpos0[:7]
+    data.qpos[idx.qpos_adr] = qpos0[7:]
+    mujoco.mj_forward(model, data)
+    limiter = TorqueLimiter(params, strength=pert.strength)
+    ctrl = JumpController(params, reference, gains)
+    ctrl.bind(model)
+    substeps = max(1, round(CONTROL_DT_S / model.opt.timestep))
+    lat_steps = int(round(pert.latency_s / model.opt.timestep))
+
+    # geom classes for contact bookkeeping: 0 other, 1 foot, 2 robot non-foot, 3 ground, 4 window
+    kind = np.zeros(model.ngeom, dtype=np.intp)
+    foot_ids = {model.geom(f"{leg}_foot").id for leg in LEGS}
+    for g in idx.robot_geoms:
+        kind[g] = 1 if g in foot_ids else 2
+    kind[scene.ground_geoms] = 3
+    kind[scene.window_geoms] = 4
+    # pair code a * 5 + b -> (robot-window, body-ground, foot-ground) counts
+    pair_w = np.zeros((25, 3))
+    for a in range(5):
+        for b in range(5):
+            pa = {a, b}
+            if 4 in pa and (1 in pa or 2 in pa):
+                pair_w[a * 5 + b, 0] = 1
+            if pa == {2, 3}:
+                pair_w[a * 5 + b, 1] = 1
+            if pa == {1, 3}:
+                pair_w[a * 5 + b, 2] = 1
+    robot_geoms = [int(g) for g in idx.robot_geoms]
+    bars = [int(b) for b in scene.bar_geoms]
+    near_x = (float(reference.obstacles_m[:, 0].min()) - 0.7, float(reference.obstacles_m[:, 1].max()) + 0.7)
+
+    n_stand = int(round(cfg.stand_s / CONTROL_DT_S))
+    n_ctrl = int(round((ctrl.timeline_duration_s + cfg.after_s) / CONTROL_DT_S)) + 1
+    q_home = qpos0[7:].copy()
+    qa, da, act = idx.qpos_adr, idx.dof_adr, idx.actuator_id
+    root_q = idx.root_qpos_adr
+    # state history for the latency (one entry per physics step)
+    hist_len = lat_steps + 1
+    hist_q = np.tile(data.qpos[qa], (hist_len, 1))
+    hist_qd = np.zeros((hist_len, 12))
+    h = 0
+
+    qpos_log = np.zeros((n_ctrl, model.nq))
+    t_log = np.zeros(n_ctrl)
+    k_log = np.zeros(n_ctrl, dtype=int)
+    tau_cmd_log = np.zeros((n_ctrl, 12))
+    tau_log = np.zeros((n_ctrl, 12))
+    qd_log = np.zeros((n_ctrl, 12))
+    foot_down = np.zeros(n_ctrl, dtype=bool)
+    counts = np.zeros(3)
+    min_clear = CLEARANCE_CAP_M
+    frame_every = None
+    if recorder is not None:
+        frame_every = max(1, int(round(1.0 / (recorder.fps * CONTROL_DT_S))))
+    step = mujoco.mj_step
+    geom_distance = mujoco.mj_geomDistance
+    n_total = n_stand + n_ctrl
+    wall0 = time.perf_counter()
+    for k in range(n_total):
+        t = data.time
+        if lat_steps:
+            j = (h - lat_steps) % hist_len
+            q_obs, qd_obs = hist_q[j], hist_qd[j]
+        else:
+            q_obs, qd_obs = data.qpos[qa], data.qvel[da]
+        qd_now = data.qvel[da]
+        i = k - n_stand
+        if i < 0:
+            tau_cmd = STAND_KP * (q_home - q_obs) - STAND_KD * qd_obs
+        else:
+            if i == 0:
+                ctrl.start(t, q_stand=q_home)
+            tau_cmd = ctrl.compute_from_state(q_obs, qd_obs, t)
+        tau = limiter.clamp(tau_cmd, qd_now)
+        data.ctrl[act] = tau
+        foot = 0.0
+        for _ in range(substeps):
+            step(model, data)
+            if lat_steps:
+                h = (h + 1) % hist_len
+                hist_q[h] = data.qpos[qa]
+                hist_qd[h] = data.qvel[da]
+            ncon = data.ncon
+            if ncon:
+                kk = kind[data.contact.geom[:ncon]]
+                c = np.bincount(kk[:, 0] * 5 + kk[:, 1], minlength=25) @ pair_w
+                counts += c
+                foot += c[2]
+        if i >= 0:
+            t_log[i] = t
+            k_log[i] = ctrl._last_k
+            qpos_log[i] = data.qpos
+            qd_log[i] = data.qvel[da]
+            tau_cmd_log[i] = tau_cmd
+            tau_log[i] = tau
+            foot_down[i] = foot > 0
+            x = data.qpos[root_q]
+            if bars and near_x[0] < x < near_x[1] and not k % 2:
+                for g in robot_geoms:
+                    for b in bars:
+                        d = geom_distance(model, data, g, b, CLEARANCE_CAP_M, None)
+                        if d < min_clear:
+                            min_clear = d
+        if frame_every is not None and k % frame_every == 0:
+            recorder.capture(model, data)
+    wall = time.perf_counter() - wall0
+    ctrl_t0 = n_stand * CONTROL_DT_S
+    quat = qpos_log[:, root_q + 3:root_q + 7]
+    w, x, y, z = quat.T
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    log = JumpLog(
+        t_s=t_log - ctrl_t0, stage=ctrl._stage[k_log], q=qpos_log[:, qa], qd=qd_log,
+        q_des=ctrl._q[k_log], qd_des=ctrl._qd[k_log], tau_ff=ctrl._ff[k_log], tau_cmd=tau_cmd_log, tau=tau_log,
+        base=np.column_stack([qpos_log[:, root_q], qpos_log[:, root_q + 2], pitch]),
+        roll_pitch_deg=np.degrees(np.column_stack([roll, pitch])), ref_t_s=ctrl.jump_start_s,
+    )
+    saturated = np.any(np.abs(tau_log - tau_cmd_log) > 1e-6, axis=1)
+    result = _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_down,
+                       int(counts[0]), int(counts[1]), min_clear, wall, pert)
+    return result, log, scene
+
+
+def _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_down, window_contacts,
+              body_ground, min_clear, wall, pert) -> JumpSimResult:
+    r = ctrl.ref
+    t_rel = log.t_s - log.ref_t_s  # time from the trajectory's first sample
+    in_jump = (log.stage >= 1) & (log.stage <= 4)
+    # measured lift-off (no foot on the ground) and touchdown (a foot back on it)
+    liftoff = touchdown = None
+    after_start = np.flatnonzero(in_jump)
+    if after_start.size:
+        air = np.flatnonzero(~foot_down[after_start[0]:]) + after_start[0]
+        if air.size:
+            liftoff = float(t_rel[air[0]])
+            down = np.flatnonzero(foot_down[air[0]:]) + air[0]
+            if down.size:
+                touchdown = float(t_rel[down[0]])
+    planned_td = r.landing_start_s
+    t_td = touchdown if touchdown is not None else planned_td
+    after_td = t_rel >= t_td
+    max_roll = float(np.max(np.abs(log.roll_pitch_deg[after_td, 0]))) if after_td.any() else 0.0
+    max_pitch = float(np.max(np.abs(log.roll_pitch_deg[after_td, 1]))) if after_td.any() else 0.0
+    # still at the end: trunk velocity over the last 0.2 s
+    v = data.qvel[idx.root_dof_adr:idx.root_dof_adr + 6]
+    tail = max(1, int(0.2 / CONTROL_DT_S))
+    base_tail = log.base[-tail:]
+    speed = np.max(np.abs(np.diff(base_tail[:, :2], axis=0))) / CONTROL_DT_S if tail > 1 else 0.0
+    rate = np.max(np.abs(np.diff(base_tail[:, 2]))) / CONTROL_DT_S if tail > 1 else 0.0
+    still = bool(speed < STILL_SPEED_M_S and rate < STILL_RATE_RAD_S and np.linalg.norm(v[3:]) < 1.0)
+    upright = bool(max_roll <= UPRIGHT_LIMIT_DEG and max_pitch <= UPRIGHT_LIMIT_DEG and still and body_ground == 0)
+    # cleared: every robot body (and foot) past the window's far face
+    robot_bodies = sorted({int(data.model.geom_bodyid[g]) for g in idx.robot_geoms})
+    xs = [data.xpos[b, 0] for b in robot_bodies]
+    xs += [data.site_xpos[data.model.site(f"{leg}_foot_site").id, 0] for leg in LEGS]
+    cleared = bool(min(xs) > scene.window_x_max_m)
+    # tracking
+    names = joint_names()
+    err = np.abs(log.q_des - log.q)[in_jump]
+    max_err = {n: float(err[:, i].max()) if err.size else 0.0 for i, n in enumerate(names)}
+    k_ref = np.clip(np.round(t_rel[in_jump] / r.dt_s).astype(int), 0, len(r.t_s) - 1)
+    base_err = np.abs(log.base[in_jump] - r.q[k_ref][:, :3]) if k_ref.size else np.zeros((1, 3))
+    max_base = {"x_m": float(base_err[:, 0].max()), "z_m": float(base_err[:, 1].max()),
+                "pitch_rad": float(base_err[:, 2].max())}
+    sat = float(saturated[in_jump].mean()) if in_jump.any() else 0.0
+    failures = []
+    if window_contacts:
+        failures.append("window_contact")
+    if not cleared:
+        failures.append("not_cleared")
+    if body_ground:
+        failures.append("body_touched_ground")
+    if max_roll > UPRIGHT_LIMIT_DEG or max_pitch > UPRIGHT_LIMIT_DEG:
+        failures.append("tilted_over_20deg")
+    if not still:
+        failures.append("not_still_at_end")
+    sim_time = float(data.time)
+    return JumpSimResult(
+        success=bool(cleared and window_contacts == 0 and upright),
+        cleared=cleared,
+        window_contacts=int(window_contacts),
+        min_bar_clearance_m=float(min_clear),
+        landed_upright=upright,
+        rest_x_m=float(data.qpos[idx.root_qpos_adr]),
+        max_joint_error_rad=max_err,
+        max_base_error=max_base,
+        torque_saturation_fraction=sat,
+        liftoff_s=liftoff,
+        touchdown_s=touchdown,
+        planned_liftoff_s=float(r.flight_start_s),
+        planned_touchdown_s=float(planned_td),
+        max_roll_deg=max_roll,
+        max_pitch_deg=max_pitch,
+        body_ground_contacts=int(body_ground),
+        wall_time_s=float(wall),
+        sim_time_s=sim_time,
+        realtime_factor=float(sim_time / wall) if wall > 0 else float("inf"),
+        payload_kg=float(params.payload.mass_kg),
+        perturbation=asdict(pert),
+        failures=tuple(failures),
+    )
