@@ -51,6 +51,12 @@ def _smoothstep(s: np.ndarray) -> np.ndarray:
     return s * s * (3.0 - 2.0 * s)
 
 
+def _smoothstep_rate(s: np.ndarray, duration_s: float) -> np.ndarray:
+    """d/dt of _smoothstep(t / duration) [1/s]."""
+    s = np.clip(s, 0.0, 1.0)
+    return 6.0 * s * (1.0 - s) / duration_s
+
+
 def planar_to_legs(a: np.ndarray, scale: float = 1.0) -> np.ndarray:
     """(n, 4) planar joint values (front hip, front knee, back hip, back knee) -> (n, 12) per
     leg joint, abad 0, both legs of one end equal, each value times ``scale``."""
@@ -163,7 +169,7 @@ class JumpController:
         s_move = _smoothstep(np.arange(n_c) / max(n_c, 1))[:, None]
         q0, ff0 = self._jump_q[0], self._jump_ff[0]
         c_q = np.vstack([q_stand + s_move * (q0 - q_stand), np.tile(q0, (n_s, 1))])
-        ds = np.gradient(_smoothstep(np.arange(n_c) / max(n_c, 1)), dt) if n_c > 1 else np.zeros(n_c)
+        ds = _smoothstep_rate(np.arange(n_c) / max(n_c, 1), max(n_c, 1) * dt)
         c_qd = np.vstack([ds[:, None] * (q0 - q_stand), np.tile(self._jump_qd[0], (n_s, 1))])
         c_ff = np.vstack([s_move * ff0, np.tile(ff0, (n_s, 1))])
         s_gain = _smoothstep(np.arange(n_s) / max(n_s, 1))[:, None]
@@ -172,11 +178,12 @@ class JumpController:
         # stand: from the last pose back to the standing pose, feed-forward faded out,
         # gains blended from the landing-end gains to the stand gains
         n_b = max(int(round(g.stand_blend_s / dt)), 1)
-        s_b = _smoothstep(np.arange(1, n_b + 1) / n_b)[:, None]
+        u_b = np.arange(1, n_b + 1) / n_b
+        s_b = _smoothstep(u_b)[:, None]
         qe, ffe = self._jump_q[-1], self._jump_ff[-1]
         kpe, kde = self._jump_kp[-1], self._jump_kd[-1]
         b_q = qe + s_b * (q_stand - qe)
-        b_qd = np.gradient(s_b[:, 0], dt)[:, None] * (q_stand - qe) if n_b > 1 else np.zeros((1, 12))
+        b_qd = _smoothstep_rate(u_b, n_b * dt)[:, None] * (q_stand - qe)
         b_ff = (1 - s_b) * ffe
         b_kp = kpe + s_b * (kp_stand - kpe)
         b_kd = kde + s_b * (kd_stand - kde)

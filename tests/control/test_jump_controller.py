@@ -1,0 +1,113 @@
+"""The jump controller's arithmetic: eq. 18, the leg mapping, the gain schedule, the crouch."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from jump_fixtures import standing_arrays  # noqa: E402
+
+from jumpnav.control.jump_controller import JumpController, planar_to_legs  # noqa: E402
+from jumpnav.control.jump_gains import JumpGains, PhaseGains  # noqa: E402
+from jumpnav.control.jump_reference import validate_arrays  # noqa: E402
+from jumpnav.errors import ParameterError  # noqa: E402
+from jumpnav.robot.params import load_params  # noqa: E402
+from jumpnav.sim.indexing import joint_names  # noqa: E402
+
+NAMES = joint_names()
+
+
+@pytest.fixture(scope="module")
+def params():
+    return load_params()
+
+
+@pytest.fixture(scope="module")
+def ref(params):
+    a = standing_arrays(params)
+    n = len(a["t"])
+    a["q"][:, 3] += np.linspace(0.0, 0.3, n)  # front hip ramps, back knee ramps
+    a["q"][:, 6] += np.linspace(0.0, -0.2, n)
+    a["tau"][:, 0] = np.linspace(-10.0, 10.0, n)
+    return validate_arrays(a, params)
+
+
+def test_planar_to_legs_by_name():
+    m = planar_to_legs(np.array([[1.0, 2.0, 3.0, 4.0]]), scale=0.5)[0]
+    want = {"hip": {"F": 0.5, "R": 1.5}, "knee": {"F": 1.0, "R": 2.0}}
+    for name, v in zip(NAMES, m):
+        leg, joint = name.split("_")
+        assert v == (0.0 if joint == "abad" else want[joint][leg[0]]), name
+
+
+def test_eq18_each_leg_half_the_lumped_torque(params, ref):
+    g = JumpGains()
+    c = JumpController(params, ref, g)
+    q_stand = planar_to_legs(ref.q[:1, 3:])[0]
+    c.start(10.0, q_stand=q_stand)
+    t = 10.0 + c.jump_start_s + 0.2  # phase 1 or 2
+    q_des, qd_des, ff, kp, kd = c.desired(t)
+    k = int(round(0.2 / 0.001))
+    assert ff[NAMES.index("FL_hip")] == pytest.approx(0.5 * ref.resample(0.001).tau_nm[k, 0])
+    assert ff[NAMES.index("FR_hip")] == ff[NAMES.index("FL_hip")]
+    q = q_des + 0.01
+    qd = qd_des - 0.5
+    tau = c.compute_from_state(q, qd, t)
+    np.testing.assert_allclose(tau, ff + kp * (q_des - q) + kd * (qd_des - qd))
+    assert kp[NAMES.index("RL_knee")] == g.phase(int(c.ref.phase[k])).kp_knee
+    assert kp[NAMES.index("FL_abad")] == g.abad_kp and q_des[NAMES.index("FL_abad")] == 0.0
+
+
+def test_landing_gains_interpolated_and_ff_scaled(params, ref):
+    g = JumpGains(landing_start=PhaseGains(10, 1, 12, 1), landing_end=PhaseGains(30, 3, 36, 3), landing_ff_scale=0.4)
+    c = JumpController(params, ref, g)
+    c.start(0.0, q_stand=planar_to_legs(ref.q[:1, 3:])[0])
+    r = c.ref
+    t_land, t_end = r.landing_start_s, r.duration_s
+    hip = NAMES.index("RR_hip")
+    _, _, ff0, kp0, kd0 = c.desired(c.jump_start_s + t_land)
+    _, _, ffm, kpm, _ = c.desired(c.jump_start_s + 0.5 * (t_land + t_end))
+    _, _, ff1, kp1, kd1 = c.desired(c.jump_start_s + t_end)
+    assert kp0[hip] == pytest.approx(10, abs=0.3) and kp1[hip] == pytest.approx(30)
+    assert kpm[hip] == pytest.approx(20, abs=0.3)
+    assert kd1[NAMES.index("RR_knee")] == pytest.approx(3)
+    k = r.index(t_land)
+    assert ff0[NAMES.index("FL_hip")] == pytest.approx(0.4 * 0.5 * r.tau_nm[k, 0])
+    assert c.phase_at(c.jump_start_s + t_land + 0.01) == "landing"
+
+
+def test_crouch_starts_at_stand_pose_and_ends_at_first_pose(params, ref):
+    c = JumpController(params, ref, JumpGains(crouch_s=0.4, settle_s=0.1))
+    stand = planar_to_legs(np.array([[-0.7, 1.4, -0.7, 1.4]]))[0]
+    c.start(1.0, q_stand=stand)
+    q_a, *_ = c.desired(1.0)
+    np.testing.assert_allclose(q_a, stand)
+    q_b, qd_b, *_ = c.desired(1.0 + c.jump_start_s)
+    np.testing.assert_allclose(q_b, planar_to_legs(ref.q[:1, 3:])[0])
+    steps = np.diff(np.array([c.desired(1.0 + 0.001 * k)[0] for k in range(700)]), axis=0)
+    assert np.max(np.abs(steps)) < 0.005  # smooth: under 5 mrad per ms
+    assert c.phase_at(1.2) == "crouch" and c.phase_at(1.0 + c.jump_start_s) == "all_feet"
+    # after the trajectory the stand returns to the starting pose and holds it
+    q_end, qd_end, ff_end, *_ = c.desired(1.0 + c.duration_s + 5.0)
+    np.testing.assert_allclose(q_end, stand)
+    assert np.all(qd_end == 0) and np.all(ff_end == 0)
+    c.compute_from_state(stand, np.zeros(12), 1.0 + c.duration_s)
+    assert c.done and c.phase == "stand"
+
+
+def test_bad_inputs(params, ref):
+    c = JumpController(params, ref)
+    with pytest.raises(ParameterError, match="start"):
+        c.compute_from_state(np.zeros(12), np.zeros(12), 0.0)
+    with pytest.raises(ParameterError, match="12 finite"):
+        c.start(0.0, q_stand=np.zeros(11))
+    with pytest.raises(ParameterError, match="gain kp_hip"):
+        PhaseGains(-1.0, 1.0, 1.0, 1.0)
+    with pytest.raises(ParameterError, match="landing_ff_scale"):
+        JumpGains(landing_ff_scale=float("nan"))
+    with pytest.raises(ParameterError, match="JumpReference"):
+        JumpController(params, {"t": 1})
