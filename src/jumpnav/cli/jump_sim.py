@@ -129,7 +129,8 @@ def _print_result(r) -> None:
           f"(planned {r.planned_touchdown_s:.3f} s)")
     print(f"  worst joint error {worst[0]} {worst[1]:.3f} rad, torque saturated in "
           f"{100 * r.torque_saturation_fraction:.1f} % of the jump's steps")
-    print(f"  {r.sim_time_s:.2f} s simulated in {r.wall_time_s:.2f} s ({r.realtime_factor:.1f}x real time)")
+    print(f"  {r.sim_time_s:.2f} s simulated in {r.wall_time_s:.2f} s wall, {r.cpu_time_s:.2f} s CPU "
+          f"({r.realtime_factor:.1f}x / {r.realtime_factor_cpu:.1f}x real time)")
     if r.failures:
         print(f"  failures: {', '.join(r.failures)}")
 
