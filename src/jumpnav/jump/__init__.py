@@ -1,0 +1,1 @@
+"""Jump trajectory optimization through window-shaped obstacles (paper section IV)."""

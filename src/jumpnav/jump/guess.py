@@ -1,0 +1,152 @@
+"""Initial guesses for the jump NLP: a ballistic guess, and continuation from a solution.
+
+The ballistic guess: the robot crouches and pitches up on its back feet (phases 1-2), flies a
+parabola whose apex sits between the sill (feet tucked above it) and the head bar (payload
+below it) over the bars, and lands at rest past the window (phase 4). Legs are interpolated
+between the stance and a tucked pose. Velocities and accelerations are the finite differences
+of that path; forces share the weight among the feet in contact. The bounding box, its convex
+weights gamma and the OBCA duals are computed from the guessed geometry, so the duals are
+feasible for the guessed path wherever it is collision-free (H-OBCA's practice).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from jumpnav.jump.geometry import rot
+from jumpnav.jump.phases import FEET, PHASES
+from jumpnav.jump.problem import BOX_FACES, BOX_VERTICES, N_OBSTACLES, JumpProblem
+from jumpnav.jump.window import Window
+from jumpnav.robot.params import GRAVITY_M_S2
+
+TUCK_HIP_RAD = -1.1
+TUCK_KNEE_RAD = 2.3
+
+
+def _smooth(s):
+    s = np.clip(s, 0.0, 1.0)
+    return s * s * (3 - 2 * s)
+
+
+def ballistic_guess(prob: JumpProblem, window: Window) -> np.ndarray:
+    """A full initial point (primal) for ``prob`` and ``window``."""
+    opt = prob.options
+    model = prob.model
+    q0 = prob.q_stand
+    z0 = q0[1]
+    top = prob.outline.top_m
+    tuck_drop = 0.209 * math.cos(TUCK_HIP_RAD) + 0.195 * math.cos(TUCK_HIP_RAD + TUCK_KNEE_RAD)
+    margin = opt.clearance_m + opt.link_radius_m + 0.03
+    z_lo = window.sill_m + abs(tuck_drop) + margin + 0.03
+    z_hi = (window.head_m - top - margin) if window.has_head else z_lo + 0.2
+    z_apex = max(z0 + 0.06, 0.5 * (z_lo + z_hi) if z_hi > z_lo else z_lo)
+    z_apex = min(z_apex, z_lo + 0.15) if not window.has_head else z_apex
+    z_to = z0 + 0.06
+    x_to = 0.06
+    x_land = max(window.x_far_m + 0.42, 0.5)
+    t_up = math.sqrt(2 * max(z_apex - z_to, 0.01) / GRAVITY_M_S2)
+    t_dn = math.sqrt(2 * max(z_apex - z0, 0.01) / GRAVITY_M_S2)
+    bounds = opt.duration_bounds_s
+    durations = np.array([0.25, 0.15, t_up + t_dn, 0.30])
+    durations = np.clip(durations, [b[0] for b in bounds], [b[1] for b in bounds])
+    T3 = durations[2]
+
+    def path(i, s):
+        """q of phase i at normalized time s in [0, 1]."""
+        q = q0.copy()
+        if i == 1:  # crouch and shift slightly forward
+            q[0] = 0.02 * _smooth(s)
+            q[1] = z0 - 0.04 * math.sin(math.pi * s)
+            q[2] = -0.15 * _smooth(s)
+        elif i == 2:  # pitch up and extend the back leg
+            q[0] = 0.02 + (x_to - 0.02) * s
+            q[1] = z0 + (z_to - z0) * s
+            q[2] = -0.15 - 0.1 * s
+        elif i == 3:
+            t = s * T3
+            vz = GRAVITY_M_S2 * t_up
+            q[0] = x_to + (x_land - x_to) * s
+            q[1] = z_to + vz * t - 0.5 * GRAVITY_M_S2 * t * t
+            q[2] = -0.25 + 0.25 * s
+            k = math.sin(math.pi * s)
+            q[3] = q[5] = q0[3] + (TUCK_HIP_RAD - q0[3]) * k
+            q[4] = q[6] = q0[4] + (TUCK_KNEE_RAD - q0[4]) * k
+        else:
+            q[0] = x_land
+            q[1] = z0
+        return q
+
+    x = {}
+    lay = prob.layout
+    x["T"] = durations[:, None]
+    weight = prob.model.total_mass_kg * GRAVITY_M_S2
+    for ph, n in zip(PHASES, opt.intervals):
+        i = ph.number
+        s = np.linspace(0, 1, n + 1)
+        q = np.stack([path(i, si) for si in s], axis=1)
+        dt = durations[i - 1] / n
+        qd = np.gradient(q, dt, axis=1)
+        qdd = np.gradient(qd, dt, axis=1)
+        if i == 1:
+            qd[:, 0] = 0
+        grf = np.zeros((4, n + 1))
+        nc = len(ph.contacts)
+        for fi, foot in enumerate(FEET):
+            if ph.in_contact(foot):
+                grf[2 * fi + 1] = weight / nc
+        x[f"q[{i}]"] = q
+        x[f"qd[{i}]"] = qd
+        x[f"qdd[{i}]"] = qdd
+        x[f"grf[{i}]"] = grf
+        x[f"tau[{i}]"] = np.zeros((4, n + 1))
+        x.update(geometry_guess(prob, window, q, i))
+    xv = lay.pack(x)
+    lbx, ubx = lay.bounds()
+    return np.clip(xv, lbx, ubx)
+
+
+def geometry_guess(prob: JumpProblem, window: Window, q: np.ndarray, i: int) -> dict[str, np.ndarray]:
+    """Bounding box, gamma and OBCA duals consistent with configurations q (7 x n)."""
+    model = prob.model
+    hull = prob.outline.hull_points()
+    n = q.shape[1]
+    P = np.zeros((2, n))
+    wh = np.zeros((2, n))
+    gam = np.zeros((4 * prob.n_box_points, n))
+    lam = np.zeros((4 * N_OBSTACLES, n))
+    mu = np.zeros((4 * N_OBSTACLES, n))
+    rects = window.slots()
+    for j in range(n):
+        qj = q[:, j]
+        R = rot(qj[2])
+        pts = np.vstack([np.asarray(model.points(qj)).T, qj[0:2] + hull @ R.T])
+        local = pts @ R  # rows: R^T p
+        lo, hi = local.min(axis=0), local.max(axis=0)
+        if prob.options.box_center == "mean":
+            c_loc = (pts.mean(axis=0)) @ R
+            half = np.maximum(np.abs(local - c_loc).max(axis=0), 0.03)
+            lo, hi = c_loc - half, c_loc + half
+        size = np.maximum(hi - lo, 0.06) * 1.02
+        c_loc = 0.5 * (lo + hi)
+        P[:, j] = R @ c_loc
+        wh[:, j] = size
+        ab = (local - c_loc) / size + 0.5
+        for m, (a, b) in enumerate(ab):
+            a, b = np.clip(a, 0, 1), np.clip(b, 0, 1)
+            gam[4 * m:4 * m + 4, j] = [(1 - a) * (1 - b), a * (1 - b), a * b, (1 - a) * b]
+        verts = P[:, j] + (BOX_VERTICES * size) @ R.T
+        for k, r in enumerate(rects):
+            A, b = r.halfspaces()
+            sep = [(A[f] @ verts.T).min() - b[f] for f in range(4)]
+            f = int(np.argmax(sep))
+            lk = np.zeros(4)
+            lk[f] = 1.0
+            # G^T mu = -R^T A^T lambda; split into the positive parts of the box faces
+            v = -R.T @ (A.T @ lk)
+            mk = np.array([max(v[0], 0), max(v[1], 0), max(-v[0], 0), max(-v[1], 0)])
+            lam[4 * k:4 * k + 4, j] = lk
+            mu[4 * k:4 * k + 4, j] = mk
+    return {f"box_center[{i}]": P, f"box_size[{i}]": wh, f"gamma[{i}]": gam,
+            f"obca_lambda[{i}]": lam, f"obca_mu[{i}]": mu}

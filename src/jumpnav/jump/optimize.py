@@ -1,0 +1,155 @@
+"""The jump optimization's Python API: ``optimize_jump(params, window, options) -> JumpResult``.
+
+Problems are built once per (robot, options) and cached, so repeated solves (bisection, a
+navigation jump cache, warm starts from a neighbouring window) only pay for IPOPT.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from jumpnav.errors import SolveError
+from jumpnav.jump.guess import ballistic_guess
+from jumpnav.jump.options import JumpOptions
+from jumpnav.jump.phases import PHASES
+from jumpnav.jump.problem import JumpProblem, build_problem, window_parameters
+from jumpnav.jump.solve import NlpSolution, solve_nlp
+from jumpnav.jump.trajectory import Trajectory
+from jumpnav.jump.verify import PhaseNodes, VerificationReport, verify_jump
+from jumpnav.jump.window import Window
+from jumpnav.robot.params import RobotParams
+
+_CACHE: dict = {}
+
+
+@dataclass
+class JumpResult:
+    """An optimized, independently checked jump.
+
+    ``success`` is True only if IPOPT converged *and* the independent check passed.
+    """
+
+    success: bool
+    trajectory: Trajectory
+    phases: list[PhaseNodes]
+    solution: NlpSolution
+    verification: VerificationReport
+    cost_terms: dict[str, float]
+    window: Window
+    params: RobotParams
+    options: JumpOptions
+    problem: JumpProblem = field(repr=False, default=None)
+
+    @property
+    def phase_durations_s(self) -> list[float]:
+        return [float(p.t[-1] - p.t[0]) for p in self.phases]
+
+    def summary(self) -> dict:
+        """The ``summary.json`` object (plain types)."""
+        v = self.verification
+        w = self.window
+        return {
+            "success": bool(self.success),
+            "status": self.solution.status,
+            "solve_time_s": round(self.solution.solve_time_s, 4),
+            "iterations": self.solution.iterations,
+            "warm_start": self.solution.warm,
+            "objective": self.solution.f,
+            "cost_terms": self.cost_terms,
+            "phase_durations_s": [round(d, 4) for d in self.phase_durations_s],
+            "min_clearance_m": round(v.min_clearance_m, 5),
+            "min_clearance_part": v.min_clearance_part,
+            "max_torque_ratio": round(v.max_torque_ratio, 4),
+            "max_speed_ratio": round(v.max_speed_ratio, 4),
+            "x_obs_m": w.x_far_m,
+            "landing_x_m": float(self.trajectory.q[-1, 0]),
+            "apex_z_m": float(self.trajectory.q[:, 1].max()),
+            "payload_kg": self.params.payload.mass_kg,
+            "sill_m": w.sill_m,
+            "head_m": w.head_m if math.isfinite(w.head_m) else None,
+            "depth_m": w.depth_m,
+            "distance_m": w.distance_m,
+            "clearance_margin_m": self.options.clearance_m,
+            "verification": v.as_dict(),
+        }
+
+
+def get_problem(params: RobotParams, options: JumpOptions) -> JumpProblem:
+    """The built NLP for this robot and options (cached)."""
+    key = (params, options.structure_key())
+    if key not in _CACHE:
+        _CACHE[key] = build_problem(params, options)
+    return _CACHE[key]
+
+
+def phases_from_solution(prob: JumpProblem, x: np.ndarray) -> list[PhaseNodes]:
+    d = prob.layout.unpack(x)
+    T = d["T"].ravel()
+    out = []
+    t0 = 0.0
+    for ph, n in zip(PHASES, prob.options.intervals):
+        i = ph.number
+        t = t0 + np.linspace(0.0, T[i - 1], n + 1)
+        out.append(PhaseNodes(i, t, d[f"q[{i}]"], d[f"qd[{i}]"], d[f"tau[{i}]"], d[f"grf[{i}]"]))
+        t0 = t[-1]
+    return out
+
+
+def trajectory_from_phases(prob: JumpProblem, phases: list[PhaseNodes], window: Window) -> Trajectory:
+    """Concatenate the phases; a boundary node appears once, as the first node of the next phase."""
+    cols = {k: [] for k in ("t", "q", "qd", "tau", "grf", "phase")}
+    for k, ph in enumerate(phases):
+        last = len(ph.t) if k == len(phases) - 1 else len(ph.t) - 1
+        cols["t"].append(ph.t[:last])
+        cols["q"].append(ph.q[:, :last].T)
+        cols["qd"].append(ph.qd[:, :last].T)
+        cols["tau"].append(ph.tau[:, :last].T)
+        cols["grf"].append(ph.grf[:, :last].T)
+        cols["phase"].append(np.full(last, ph.number))
+    arr = {k: np.concatenate(v) for k, v in cols.items()}
+    arr["points"] = np.array([np.asarray(prob.model.points(q)).T for q in arr["q"]])
+    return Trajectory(obstacles=window.obstacles_array(), **arr)
+
+
+def optimize_jump(params: RobotParams, window: Window, options: JumpOptions | None = None,
+                  warm_from: JumpResult | None = None, progress: bool = False,
+                  verify: bool = True) -> JumpResult:
+    """Optimize a jump through ``window`` and check it independently.
+
+    Args:
+        params: the robot (payload included).
+        window: the two bars.
+        options: how to build and solve; defaults to :class:`JumpOptions()`.
+        warm_from: a solved neighbour (same robot and options): its primal and dual solution
+            start IPOPT in warm-start mode.
+        progress: print IPOPT's iterations to stderr.
+        verify: run the independent check (always on for a reported success).
+
+    Raises:
+        SolveError: IPOPT did not converge (infeasible window, iteration limit, ...); the
+            message names the most violated constraint blocks.
+    """
+    options = options or JumpOptions()
+    prob = get_problem(params, options)
+    p = window_parameters(window)
+    if warm_from is not None:
+        s = warm_from.solution
+        sol = solve_nlp(prob, p, s.x, s.lam_x, s.lam_g, warm=True, progress=progress)
+    else:
+        x0 = ballistic_guess(prob, window)
+        sol = solve_nlp(prob, p, x0, progress=progress)
+    phases = phases_from_solution(prob, sol.x)
+    traj = trajectory_from_phases(prob, phases, window)
+    costs = prob.evaluate_costs(sol.x, p)
+    if verify:
+        rep = verify_jump(params, options, traj, phases)
+    else:
+        rep = VerificationReport(passed=False, failures=["not verified"])
+    return JumpResult(success=rep.passed, trajectory=traj, phases=phases, solution=sol, verification=rep,
+                      cost_terms=costs, window=window, params=params, options=options, problem=prob)
+
+
+__all__ = ["JumpResult", "optimize_jump", "get_problem", "SolveError"]

@@ -1,0 +1,158 @@
+"""Options of the jump optimization: frozen dataclasses, validated when built."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, Mapping
+
+from jumpnav.errors import ParameterError
+
+
+@dataclass(frozen=True)
+class CostWeights:
+    """Weights of the named cost terms of paper eq. (11) and (13).
+
+    Attributes:
+        final_q: P_f on (q(t_N) - q0) for z, pitch and the 4 joints [1/m^2, 1/rad^2]; x is
+            free (it is bounded below by x_obs instead).
+        qd: Q_qd on every node's qd (all 7) [s^2/rad^2].
+        qdd: Q_qdd on every node's qdd [s^4/rad^2].
+        qdd_smoothness: on the change of qdd between neighbouring nodes [s^4/rad^2] (not in
+            the paper: it removes the node-to-node qdd oscillation that the trapezoidal rule
+            cannot see, so that the re-integrated dynamics match the nodes).
+        grf: Q_T on every node's 4 contact-force components [1/N^2].
+        tau: R_u on every node's 4 lumped torques [1/(N m)^2].
+        time_phase1, time_phase2: P_1, P_2 on the durations of phases 1 and 2 [1/s].
+        delta: P_delta on the phase-2 contact relaxation delta, per node [1/m].
+        box: weight of the bounding-box size sum w^2 + h^2 (eq. 13), per node [1/m^2].
+    """
+
+    final_q: float = 20.0
+    qd: float = 1e-3
+    qdd: float = 1e-5
+    qdd_smoothness: float = 1e-3
+    grf: float = 1e-5
+    tau: float = 1e-4
+    time_phase1: float = 10.0
+    time_phase2: float = 10.0
+    delta: float = 1e3
+    box: float = 0.05
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ParameterError(f"cost weight {f.name} must be a finite number >= 0, got {v!r}")
+
+
+@dataclass(frozen=True)
+class JumpOptions:
+    """How the jump NLP is built and solved.
+
+    Attributes:
+        intervals: collocation intervals N_i per phase (1..4) [-].
+        duration_bounds_s: (min, max) of each phase duration T_i [s].
+        mu_takeoff: friction coefficient in phases 1-2 [-] (paper: 0.5).
+        mu_landing: friction coefficient in phase 4, lower than take-off (paper IV-C) [-].
+        grf_z_min_n, grf_z_max_n: bounds of a contact foot's normal force (lumped leg) [N].
+        clearance_m: d_min, the margin kept between the robot and each bar [m].
+        delta_max_m: upper bound of the phase-2 contact relaxation delta [m].
+        link_radius_m: half the thickness of a leg link (thigh, shank) [m]; the bounding box of
+            the link end points is kept d_min + link_radius_m from a bar.
+        obca_norm: "signed" (||A^T lambda|| = 1, the signed-distance OBCA) or "distance"
+            (||A^T lambda|| <= 1, the paper's eq. 17).
+        contact_model: "position" (contact feet pinned at every node) or "acceleration"
+            (J qdd + Jdot qd = 0 at every node, paper eq. 5 literally; drifts between nodes).
+        touchdown: "impact" (an inelastic impact map at touchdown) or "soft" (the feet arrive
+            at zero velocity, q and qd continuous).
+        impulse_max_ns: bound on the total normal impulse at touchdown [N s].
+        box_center: "free" (the box centre P is a decision variable) or "mean" (P is the mean of
+            the key points, as in paper eq. 14).
+        max_iter: IPOPT iteration limit.
+        tol: IPOPT convergence tolerance.
+        max_cpu_s: IPOPT time limit per solve [s].
+        weights: the cost weights.
+    """
+
+    intervals: tuple[int, int, int, int] = (8, 8, 14, 10)
+    duration_bounds_s: tuple[tuple[float, float], ...] = ((0.10, 0.40), (0.08, 0.30), (0.10, 0.80), (0.15, 0.40))
+    mu_takeoff: float = 0.5
+    mu_landing: float = 0.35
+    grf_z_min_n: float = 0.0
+    grf_z_max_n: float = 400.0
+    clearance_m: float = 0.02
+    delta_max_m: float = 0.003
+    link_radius_m: float = 0.02
+    obca_norm: str = "signed"
+    contact_model: str = "position"
+    touchdown: str = "impact"
+    impulse_max_ns: float = 15.0
+    box_center: str = "free"
+    max_iter: int = 1500
+    tol: float = 1e-6
+    max_cpu_s: float = 120.0
+    weights: CostWeights = field(default_factory=CostWeights)
+
+    def __post_init__(self):
+        if len(self.intervals) != 4 or not all(isinstance(n, int) and 2 <= n <= 80 for n in self.intervals):
+            raise ParameterError(f"intervals must be 4 integers in 2..80, got {self.intervals!r}")
+        if len(self.duration_bounds_s) != 4:
+            raise ParameterError("duration_bounds_s must have 4 (min, max) pairs")
+        for i, (lo, hi) in enumerate(self.duration_bounds_s):
+            if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
+                raise ParameterError(f"duration_bounds_s of phase {i + 1} must be 0 < min < max, got {(lo, hi)}")
+        for k in ("mu_takeoff", "mu_landing", "grf_z_max_n", "impulse_max_ns", "link_radius_m", "tol", "max_cpu_s"):
+            v = getattr(self, k)
+            if not (math.isfinite(v) and v > 0):
+                raise ParameterError(f"{k} must be a finite number > 0, got {v!r}")
+        for k in ("grf_z_min_n", "clearance_m", "delta_max_m"):
+            v = getattr(self, k)
+            if not (math.isfinite(v) and v >= 0):
+                raise ParameterError(f"{k} must be a finite number >= 0, got {v!r}")
+        if self.grf_z_min_n >= self.grf_z_max_n:
+            raise ParameterError("grf_z_min_n must be below grf_z_max_n")
+        if self.obca_norm not in ("signed", "distance"):
+            raise ParameterError(f"obca_norm must be 'signed' or 'distance', got {self.obca_norm!r}")
+        if self.contact_model not in ("position", "acceleration"):
+            raise ParameterError(f"contact_model must be 'position' or 'acceleration', got {self.contact_model!r}")
+        if self.touchdown not in ("impact", "soft"):
+            raise ParameterError(f"touchdown must be 'impact' or 'soft', got {self.touchdown!r}")
+        if self.box_center not in ("free", "mean"):
+            raise ParameterError(f"box_center must be 'free' or 'mean', got {self.box_center!r}")
+        if not (isinstance(self.max_iter, int) and self.max_iter > 0):
+            raise ParameterError(f"max_iter must be a positive integer, got {self.max_iter!r}")
+
+    @property
+    def mu(self) -> tuple[float, float, float, float]:
+        """Friction coefficient of each phase."""
+        return (self.mu_takeoff, self.mu_takeoff, 0.0, self.mu_landing)
+
+    def structure_key(self) -> tuple:
+        """Everything that changes the NLP's structure or functions (not the window)."""
+        return (self.intervals, self.duration_bounds_s, self.mu_takeoff, self.mu_landing,
+                self.grf_z_min_n, self.grf_z_max_n, self.clearance_m, self.delta_max_m, self.link_radius_m,
+                self.obca_norm, self.contact_model, self.touchdown, self.impulse_max_ns, self.box_center, self.weights)
+
+    def updated(self, **changes) -> "JumpOptions":
+        return replace(self, **changes)
+
+
+def options_from_dict(raw: Mapping[str, Any]) -> JumpOptions:
+    """JumpOptions from a mapping; unknown keys raise a ParameterError listing the valid ones."""
+    valid = {f.name for f in fields(JumpOptions)}
+    wvalid = {f.name for f in fields(CostWeights)}
+    unknown = sorted(set(raw) - valid)
+    if unknown:
+        raise ParameterError(f"unknown jump option(s) {unknown}; valid: {', '.join(sorted(valid))}")
+    kw = dict(raw)
+    if "weights" in kw and isinstance(kw["weights"], Mapping):
+        wu = sorted(set(kw["weights"]) - wvalid)
+        if wu:
+            raise ParameterError(f"unknown cost weight(s) {wu}; valid: {', '.join(sorted(wvalid))}")
+        kw["weights"] = CostWeights(**kw["weights"])
+    if "intervals" in kw:
+        kw["intervals"] = tuple(int(n) for n in kw["intervals"])
+    if "duration_bounds_s" in kw:
+        kw["duration_bounds_s"] = tuple(tuple(float(v) for v in p) for p in kw["duration_bounds_s"])
+    return JumpOptions(**kw)

@@ -1,0 +1,371 @@
+"""Building the jump NLP of paper section IV (built here, solved in :mod:`jumpnav.jump.solve`).
+
+Decision variables, per phase i (1..4) and node j = 0..N_i (named blocks ``q[i]``, ``qd[i]``,
+``qdd[i]``, ``tau[i]``, ``grf[i]``): the planar state, its acceleration (implicit dynamics),
+the lumped torques and the ground forces; the phase durations ``T`` (bounded); the phase-2
+contact relaxation ``delta``; per node the bounding box (``box_center[i]``, ``box_size[i]``:
+w, h; ``gamma[i]``: convex weights of the key points, eq. 15) and the OBCA duals
+(``obca_lambda[i]``, ``obca_mu[i]``, eq. 17) for each of the two bars.
+
+Constraints (named blocks, see :meth:`JumpProblem.block_names`):
+  collocation_q / collocation_qd (eq. 10b, trapezoidal), dynamics (eq. 4, implicit in qdd),
+  the contact constraint of eq. (5) in one of two forms (``JumpOptions.contact_model``):
+  contact_position (default: every contact foot stays at its pinned point at every node, the
+  position-level form of J qdd + Jdot qd = 0, which does not drift under the trapezoidal rule)
+  or contact_acceleration (J qdd + Jdot qd = 0 at the nodes, the paper's literal form),
+  phase_continuity and torque_continuity (q, qd, tau continuous across phase boundaries),
+  contact_height (phase 2: -delta <= z_C <= 0), touchdown_position and touchdown_velocity
+  (both feet on the floor, at rest at the first landing node), the touchdown itself
+  (``JumpOptions.touchdown``): "impact" (default; impact_map D (qd+ - qd-) = J^T Lambda with the
+  impulse Lambda in the landing friction cone, impact_friction, impact_magnitude) or "soft"
+  (qd continuous: the feet arrive at zero velocity), floor_clearance, friction_cone,
+  torque_speed (the motors' torque-speed curve on the lumped torques), box_key_points and
+  box_weights (eq. 15-16), obca_distance, obca_dual_equality, obca_dual_norm (eq. 17),
+  landing_past_window (eq. 18). Joint angles and speeds, torques, force bounds and durations
+  are variable bounds; so are the lift-off and touchdown conditions on the forces (the leaving
+  foot's force is zero at the end of phases 1 and 2; with a soft touchdown both forces start
+  at zero).
+
+The window is an NLP parameter (8 numbers: the two bar rectangles, and x_obs), so one built
+problem serves every window: that is what makes warm starts from a neighbour cheap.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from jumpnav.jump.geometry import BodyOutline
+from jumpnav.jump.options import JumpOptions
+from jumpnav.jump.phases import FEET, PHASES
+from jumpnav.jump.window import Window
+from jumpnav.robot.params import RobotParams
+from jumpnav.robot.planar import NQ, NU, PlanarModel
+
+N_OBSTACLES = 2
+BOX_FACES = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+"""G of the bounding box B = {y : G y <= g(w, h)}, faces +x, +z, -x, -z; also A of a bar."""
+BOX_VERTICES = np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]])
+"""Vertices V_j of the box in units of (w, h), counter-clockwise."""
+
+
+def _rot_sx(a):
+    c, s = ca.cos(a), ca.sin(a)
+    return ca.vertcat(ca.horzcat(c, s), ca.horzcat(-s, c))
+
+
+def _fill(v, rows: int, cols: int) -> np.ndarray:
+    a = np.asarray(v, float)
+    if a.ndim == 1 and a.size == rows:
+        a = a[:, None]
+    return np.broadcast_to(a, (rows, cols)).ravel(order="F")
+
+
+@dataclass
+class VariableLayout:
+    """Named blocks of the decision vector with their bounds (no hand-aligned lists)."""
+
+    blocks: dict[str, tuple[int, tuple[int, int]]] = field(default_factory=dict)
+    syms: list = field(default_factory=list)
+    lb: list = field(default_factory=list)
+    ub: list = field(default_factory=list)
+    size: int = 0
+
+    def add(self, name: str, rows: int, cols: int, lb=-np.inf, ub=np.inf):
+        s = ca.SX.sym(name, rows, cols)
+        self.blocks[name] = (self.size, (rows, cols))
+        self.syms.append(ca.vec(s))
+        self.lb.append(_fill(lb, rows, cols))
+        self.ub.append(_fill(ub, rows, cols))
+        self.size += rows * cols
+        return s
+
+    def vector(self):
+        return ca.vertcat(*self.syms)
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        return np.concatenate(self.lb), np.concatenate(self.ub)
+
+    def unpack(self, x) -> dict[str, np.ndarray]:
+        x = np.asarray(x, float).ravel()
+        return {k: x[o:o + r * c].reshape((r, c), order="F") for k, (o, (r, c)) in self.blocks.items()}
+
+    def pack(self, values: dict[str, np.ndarray], base: np.ndarray | None = None) -> np.ndarray:
+        x = np.zeros(self.size) if base is None else np.array(base, float)
+        for k, v in values.items():
+            o, (r, c) = self.blocks[k]
+            x[o:o + r * c] = np.broadcast_to(np.asarray(v, float), (r, c)).ravel(order="F")
+        return x
+
+
+@dataclass
+class ConstraintSet:
+    """Named constraint blocks lb <= g <= ub."""
+
+    names: list[str] = field(default_factory=list)
+    exprs: list = field(default_factory=list)
+    lb: list = field(default_factory=list)
+    ub: list = field(default_factory=list)
+    slices: dict[str, list[slice]] = field(default_factory=dict)
+    size: int = 0
+
+    def add(self, name: str, expr, lb=0.0, ub=0.0) -> None:
+        expr = ca.vec(expr)
+        n = expr.shape[0]
+        if n == 0:
+            return
+        self.exprs.append(expr)
+        self.lb.append(np.broadcast_to(np.asarray(lb, float).ravel(), (n,)).copy())
+        self.ub.append(np.broadcast_to(np.asarray(ub, float).ravel(), (n,)).copy())
+        self.slices.setdefault(name, []).append(slice(self.size, self.size + n))
+        self.size += n
+
+    def vector(self):
+        return ca.vertcat(*self.exprs)
+
+    def bounds(self):
+        return np.concatenate(self.lb), np.concatenate(self.ub)
+
+
+@dataclass
+class JumpProblem:
+    """The built NLP: symbolic x, p, f, g, named cost terms and constraint blocks, bounds."""
+
+    params: RobotParams
+    options: JumpOptions
+    model: PlanarModel
+    layout: VariableLayout
+    constraints: ConstraintSet
+    x: ca.SX
+    p: ca.SX
+    f: ca.SX
+    g: ca.SX
+    cost_terms: dict[str, ca.SX]
+    q_stand: np.ndarray
+    outline: BodyOutline
+    n_box_points: int
+    cost_function: ca.Function = None
+    solvers: dict = field(default_factory=dict)
+
+    def block_names(self) -> list[str]:
+        return list(self.constraints.slices)
+
+    def nlp(self) -> dict:
+        return {"x": self.x, "p": self.p, "f": self.f, "g": self.g}
+
+    def bounds(self):
+        lbx, ubx = self.layout.bounds()
+        lbg, ubg = self.constraints.bounds()
+        return lbx, ubx, lbg, ubg
+
+    def evaluate_costs(self, x: np.ndarray, p: np.ndarray) -> dict[str, float]:
+        """Every named cost term at (x, p)."""
+        vals = self.cost_function(x, p)
+        return {k: float(v) for k, v in zip(self.cost_terms, vals)}
+
+
+def window_parameters(window: Window) -> np.ndarray:
+    """The NLP parameter vector of a window: the two bar rectangles, then x_obs."""
+    lower, upper = window.slots()
+    return np.concatenate([lower.as_row(), upper.as_row(), [window.x_far_m]])
+
+
+def build_problem(params: RobotParams, options: JumpOptions | None = None) -> JumpProblem:
+    """Build the jump NLP for a robot (payload included) and options; see the module docstring."""
+    opt = options or JumpOptions()
+    w = opt.weights
+    model = PlanarModel(params)
+    lp = model.lumped
+    q_stand = model.standing_q()
+    foot_stand = np.asarray(model.feet(q_stand))
+    outline = BodyOutline.from_params(params)
+    hull = outline.hull_points()
+    lim = params.limits
+    L = VariableLayout()
+    C = ConstraintSet()
+    cost: dict[str, ca.SX] = {k: ca.SX(0) for k in
+                              ("final_configuration", "joint_speed", "joint_acceleration", "acceleration_smoothness",
+                               "contact_force", "torque", "phase_time", "contact_relaxation",
+                               "bounding_box")}
+    p = ca.SX.sym("window", 4 * N_OBSTACLES + 1)
+    rects = [p[4 * k:4 * k + 4] for k in range(N_OBSTACLES)]  # xmin, xmax, zmin, zmax
+    x_obs = p[4 * N_OBSTACLES]
+
+    big = 1e3
+    q_lb = np.array([-1.0, 0.05, -1.3, lim.hip_range_rad[0], lim.knee_range_rad[0], lim.hip_range_rad[0], lim.knee_range_rad[0]])
+    q_ub = np.array([3.0, 1.5, 1.3, lim.hip_range_rad[1], lim.knee_range_rad[1], lim.hip_range_rad[1], lim.knee_range_rad[1]])
+    vh, vk = lim.hip_speed_max_rad_s, lim.knee_speed_max_rad_s
+    qd_lb = np.array([-10, -10, -30, -vh, -vk, -vh, -vk], float)
+    qd_ub = -qd_lb
+    tau_max = np.array([lp.tau_max_hip, lp.tau_max_knee, lp.tau_max_hip, lp.tau_max_knee])
+    # Torque-speed curve, lumped (two motors per planar joint): |tau| <= k (V -/+ c qd).
+    a = params.actuator
+    gear = np.array([params.rotor.gear_ratio(j) for j in ("hip", "knee", "hip", "knee")])
+    k_ts = 2.0 * gear * 1.5 * a.motor_kt_nm_per_a / a.motor_resistance_ohm
+    c_ts = 2.0 * a.motor_kt_nm_per_a * gear
+    V = a.battery_voltage_v
+
+    dur_lb = np.array([b[0] for b in opt.duration_bounds_s])
+    dur_ub = np.array([b[1] for b in opt.duration_bounds_s])
+    T = L.add("T", 4, 1, dur_lb, dur_ub)
+    n2 = opt.intervals[1] + 1
+    delta = L.add("delta", 1, n2, 0.0, opt.delta_max_m)
+
+    radius = lp.foot_radius_m
+    d_safe = opt.clearance_m + opt.link_radius_m
+    prev = None
+    for ph, n in zip(PHASES, opt.intervals):
+        i = ph.number
+        nn = n + 1
+        qlb = np.tile(q_lb[:, None], (1, nn))
+        qub = np.tile(q_ub[:, None], (1, nn))
+        qdlb = np.tile(qd_lb[:, None], (1, nn))
+        qdub = np.tile(qd_ub[:, None], (1, nn))
+        if i == 1:  # eq. (10d): standing at rest
+            qlb[:, 0] = qub[:, 0] = q_stand
+            qdlb[:, 0] = qdub[:, 0] = 0.0
+        q = L.add(f"q[{i}]", NQ, nn, qlb, qub)
+        qd = L.add(f"qd[{i}]", NQ, nn, qdlb, qdub)
+        qdd = L.add(f"qdd[{i}]", NQ, nn, -big, big)
+        tau = L.add(f"tau[{i}]", NU, nn, -tau_max[:, None], tau_max[:, None])
+        glb = np.zeros((4, nn))
+        gub = np.zeros((4, nn))
+        for fi, foot in enumerate(FEET):
+            if ph.in_contact(foot):
+                glb[2 * fi] = -big
+                gub[2 * fi] = big
+                glb[2 * fi + 1] = opt.grf_z_min_n
+                gub[2 * fi + 1] = opt.grf_z_max_n
+        # lift-off when the force of the leaving foot reaches zero; touchdown at zero force
+        if i == 1:
+            glb[0:2, -1] = gub[0:2, -1] = 0.0
+        elif i == 2:
+            glb[2:4, -1] = gub[2:4, -1] = 0.0
+        elif i == 4 and opt.touchdown == "soft":
+            glb[:, 0] = gub[:, 0] = 0.0
+        grf = L.add(f"grf[{i}]", 4, nn, glb, gub)
+        dt = T[i - 1] / n
+        mu = opt.mu[i - 1]
+        # qdd alternating from node to node is invisible to the trapezoidal rule; penalize it
+        cost["acceleration_smoothness"] += w.qdd_smoothness * ca.sumsqr(qdd[:, 1:] - qdd[:, :-1])
+
+        # eq. (10b): trapezoidal collocation on q and qd
+        C.add("collocation_q", q[:, 1:] - q[:, :-1] - dt / 2 * (qd[:, 1:] + qd[:, :-1]))
+        C.add("collocation_qd", qd[:, 1:] - qd[:, :-1] - dt / 2 * (qdd[:, 1:] + qdd[:, :-1]))
+        if prev is not None:
+            if i == 4 and opt.touchdown == "impact":
+                # inelastic impact map: D (qd+ - qd-) = J^T Lambda, J qd+ = 0 (touchdown_velocity)
+                imp = L.add("impulse", 4, 1, [-np.inf, 0.0, -np.inf, 0.0], np.inf)
+                q0 = q[:, 0]
+                Jt = ca.horzcat(model.J_front(q0).T, model.J_back(q0).T)
+                C.add("phase_continuity", q[:, 0] - prev[0][:, -1])
+                C.add("impact_map", model.D(q0) @ (qd[:, 0] - prev[1][:, -1]) - Jt @ imp)
+                mu_l = opt.mu_landing
+                C.add("impact_friction", ca.vertcat(imp[0] - mu_l * imp[1], -imp[0] - mu_l * imp[1],
+                                                    imp[2] - mu_l * imp[3], -imp[2] - mu_l * imp[3]),
+                      -np.inf, 0.0)
+                C.add("impact_magnitude", imp[1] + imp[3], 0.0, opt.impulse_max_ns)
+            else:
+                C.add("phase_continuity", ca.vertcat(q[:, 0] - prev[0][:, -1], qd[:, 0] - prev[1][:, -1]))
+            C.add("torque_continuity", tau[:, 0] - prev[2][:, -1])
+        for j in range(nn):
+            qj, qdj, qddj, uj, Tj = q[:, j], qd[:, j], qdd[:, j], tau[:, j], grf[:, j]
+            JF, JB = model.J_front(qj), model.J_back(qj)
+            rhs = model.B @ uj + JF.T @ Tj[0:2] + JB.T @ Tj[2:4]
+            C.add("dynamics", model.D(qj) @ qddj + model.bias(qj, qdj) - rhs)
+            feet = model.feet(qj)
+            pts = model.points(qj)
+            for fi, foot in enumerate(FEET):
+                J = JF if foot == "front" else JB
+                if ph.in_contact(foot):
+                    if opt.contact_model == "acceleration":
+                        jdqd = (model.Jdot_qd_front if foot == "front" else model.Jdot_qd_back)(qj, qdj)
+                        C.add("contact_acceleration", J @ qddj + jdqd)
+                    elif j > 0:  # node 0 is pinned already (initial state, continuity, touchdown)
+                        if i == 1:
+                            C.add("contact_position", feet[:, fi] - foot_stand[:, fi])
+                        elif i == 2:
+                            C.add("contact_position", feet[0, fi] - foot_stand[0, fi])
+                        else:
+                            C.add("contact_position", ca.vertcat(feet[0, fi] - model.feet(q[:, 0])[0, fi],
+                                                                 feet[1, fi] - radius))
+                    tx, tz = Tj[2 * fi], Tj[2 * fi + 1]
+                    C.add("friction_cone", ca.vertcat(tx - mu * tz, -tx - mu * tz), -np.inf, 0.0)
+                elif not (i == 3 and j in (0, n)) and not (i == 2 and j == 0):
+                    C.add("floor_clearance", feet[1, fi] - radius, 0.0, np.inf)
+            C.add("floor_clearance", ca.vertcat(pts[1, 1], pts[1, 4]) - opt.link_radius_m, 0.0, np.inf)
+            if i == 2 and (j > 0 or opt.contact_model == "acceleration"):
+                # contact position relaxation -delta <= z_C <= 0 (back foot)
+                zc = feet[1, 1] - radius
+                C.add("contact_height", ca.vertcat(zc, zc + delta[j]), [-np.inf, 0.0], [0.0, np.inf])
+                cost["contact_relaxation"] += w.delta * delta[j]
+            C.add("torque_speed", ca.vertcat(uj - k_ts * (V - c_ts * qdj[3:7]),
+                                             uj - k_ts * (-V - c_ts * qdj[3:7])),
+                  np.concatenate([np.full(4, -np.inf), np.zeros(4)]),
+                  np.concatenate([np.zeros(4), np.full(4, np.inf)]))
+            cost["joint_speed"] += w.qd * ca.sumsqr(qdj)
+            cost["joint_acceleration"] += w.qdd * ca.sumsqr(qddj)
+            cost["contact_force"] += w.grf * ca.sumsqr(Tj)
+            cost["torque"] += w.tau * ca.sumsqr(uj)
+        if i == 4:  # touchdown: both feet on the floor, at rest after the impact (or before: soft)
+            q0, qd0 = q[:, 0], qd[:, 0]
+            f0 = model.feet(q0)
+            C.add("touchdown_position", f0[1, :].T - radius)
+            C.add("touchdown_velocity", ca.vertcat(model.J_front(q0) @ qd0, model.J_back(q0) @ qd0))
+        _add_bounding_box_and_obca(L, C, cost, model, q, i, nn, hull, rects, d_safe, opt)
+        prev = (q, qd, tau)
+
+    # eq. (11): final configuration and phase times; eq. (18): land past the window
+    qN = prev[0][:, -1]
+    dq = qN[1:] - q_stand[1:]
+    cost["final_configuration"] = w.final_q * ca.sumsqr(dq)
+    cost["phase_time"] = w.time_phase1 * T[0] + w.time_phase2 * T[1]
+    C.add("landing_past_window", qN[0] - x_obs, 0.0, np.inf)
+
+    x = L.vector()
+    g = C.vector()
+    f = sum(cost.values())
+    prob = JumpProblem(params=params, options=opt, model=model, layout=L, constraints=C, x=x, p=p, f=f, g=g,
+                       cost_terms=cost, q_stand=q_stand, outline=outline, n_box_points=6 + len(hull))
+    prob.cost_function = ca.Function("costs", [x, p], list(cost.values()))
+    return prob
+
+
+def _add_bounding_box_and_obca(L, C, cost, model, q, i, nn, hull, rects, d_safe, opt):
+    """Bounding box E(t_k) = R(pitch) B(w, h) + P of the key points (eq. 14-16) and its
+    OBCA distance to each bar (eq. 17), at every node of the phase."""
+    npts = 6 + len(hull)
+    P = L.add(f"box_center[{i}]", 2, nn, -10.0, 10.0)
+    wh = L.add(f"box_size[{i}]", 2, nn, 0.05, 2.0)
+    gam = L.add(f"gamma[{i}]", npts * 4, nn, 0.0, 1.0)
+    lam = L.add(f"obca_lambda[{i}]", 4 * N_OBSTACLES, nn, 0.0, np.inf)
+    mu = L.add(f"obca_mu[{i}]", 4 * N_OBSTACLES, nn, 0.0, np.inf)
+    G = ca.DM(BOX_FACES)
+    for j in range(nn):
+        qj = q[:, j]
+        R = _rot_sx(qj[2])
+        base = qj[0:2]
+        kp = [model.points(qj)[:, m] for m in range(6)] + [base + R @ ca.DM(h) for h in hull]
+        Pj, wj, hj = P[:, j], wh[0, j], wh[1, j]
+        if opt.box_center == "mean":
+            C.add("box_center_mean", Pj - sum(kp) / len(kp))
+        verts = [Pj + R @ ca.vertcat(v[0] * wj, v[1] * hj) for v in BOX_VERTICES]
+        g_box = ca.vertcat(wj / 2, hj / 2, wj / 2, hj / 2)
+        for m, pm in enumerate(kp):
+            gm = gam[4 * m:4 * m + 4, j]
+            C.add("box_key_points", pm - sum(verts[v] * gm[v] for v in range(4)))
+            C.add("box_weights", ca.sum1(gm) - 1.0)
+        cost["bounding_box"] += opt.weights.box * (wj**2 + hj**2)
+        for k, r in enumerate(rects):
+            lk = lam[4 * k:4 * k + 4, j]
+            mk = mu[4 * k:4 * k + 4, j]
+            b = ca.vertcat(r[1], r[3], -r[0], -r[2])
+            C.add("obca_distance", -ca.dot(g_box, mk) + ca.dot(G @ Pj - b, lk), d_safe, np.inf)
+            C.add("obca_dual_equality", G.T @ mk + R.T @ (G.T @ lk))
+            nrm = ca.sumsqr(G.T @ lk)
+            if opt.obca_norm == "signed":
+                C.add("obca_dual_norm", nrm, 1.0, 1.0)
+            else:
+                C.add("obca_dual_norm", nrm, 0.0, 1.0)

@@ -1,0 +1,278 @@
+"""The independent check of an optimized jump; it does not reuse the NLP's constraint functions.
+
+1. Dynamics: every collocation interval is re-integrated with scipy (RK45, tight tolerances)
+   from the node's state with the solution's torques interpolated linearly, through the phase's
+   dynamics D qdd + C qd + G = B u + J^T T with the contact feet held by J qdd + Jdot qd = 0
+   (a numpy KKT solve, which also gives T); the end state is compared with the next node and T
+   with the solution's contact forces. The touchdown velocity is compared with the inelastic
+   impact map. Each phase is also integrated open loop from its first node (reported only:
+   a floating base drifts open loop). Integrating a loaded light leg with *given* forces is
+   ill-conditioned (a small force error is a large joint acceleration), hence the constrained
+   form: the forces are checked, not imposed.
+2. Geometry: the exact minimum distance, with shapely, between the bars and the robot drawn as
+   its trunk and payload boxes, its links as segments buffered by their thickness and its feet
+   as discs, at every 1 ms sample of the trajectory (linear interpolation of q).
+3. Limits: joint ranges, joint speeds, torques against the torque-speed curve (lumped: twice
+   one leg's), friction cones, normal-force bounds, feet on (contact) or above (free) the floor.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from shapely.geometry import LineString, Point, Polygon, box
+
+from jumpnav.jump.geometry import BodyOutline, rot
+from jumpnav.jump.options import JumpOptions
+from jumpnav.jump.phases import FEET, PHASES
+from jumpnav.jump.trajectory import Trajectory
+from jumpnav.robot.params import RobotParams
+from jumpnav.robot.planar import PlanarModel
+
+DYNAMICS_TOL_Q = 5e-3
+"""Largest accepted end-of-interval error of the re-integrated q [m or rad]."""
+DYNAMICS_TOL_QD = 0.15
+"""Largest accepted end-of-interval error of the re-integrated qd [m/s or rad/s]."""
+DYNAMICS_TOL_GRF_N = 10.0
+"""Largest accepted difference of a contact force from the constrained dynamics' [N]."""
+LIMIT_TOL = 1e-3
+"""Relative slack on limits (solver tolerance) [-]."""
+CONTACT_TOL_M = 3.5e-3
+"""Largest accepted distance of a contact foot from the floor [m]."""
+
+
+@dataclass
+class PhaseNodes:
+    """One phase's nodes as solved: times [s] and q, qd, tau, grf (columns are nodes)."""
+
+    number: int
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    tau: np.ndarray
+    grf: np.ndarray
+
+
+@dataclass
+class VerificationReport:
+    """Figures of the independent check; ``passed`` is the verdict."""
+
+    passed: bool
+    failures: list[str] = field(default_factory=list)
+    dynamics_max_error_q: float = 0.0
+    dynamics_max_error_qd: float = 0.0
+    dynamics_max_error_grf_n: float = 0.0
+    dynamics_open_loop_drift_q: list[float] = field(default_factory=list)
+    impact_error_qd: float = 0.0
+    min_clearance_m: float = float("inf")
+    min_clearance_at_s: float = 0.0
+    min_clearance_part: str = ""
+    collides: bool = False
+    max_torque_ratio: float = 0.0
+    max_speed_ratio: float = 0.0
+    max_angle_violation_rad: float = 0.0
+    max_friction_ratio: float = 0.0
+    max_contact_foot_error_m: float = 0.0
+    min_free_foot_height_m: float = float("inf")
+
+    def as_dict(self) -> dict:
+        return {k: (float(v) if isinstance(v, (np.floating, float)) else v) for k, v in asdict(self).items()}
+
+
+# ---- 1. dynamics ------------------------------------------------------------------
+def _rhs(model: PlanarModel, t0, t1, u0, u1, contacts: tuple[str, ...]):
+    """qdd of the phase's dynamics with torques interpolated linearly over [t0, t1]: the feet
+    in contact held by the contact constraint (numpy KKT solve), the others free."""
+    def f(t, y):
+        s = (t - t0) / (t1 - t0) if t1 > t0 else 0.0
+        u = u0 + s * (u1 - u0)
+        q, qd = y[:7], y[7:]
+        qdd, _grf = model.contact_dynamics(q, qd, u, feet=contacts)
+        return np.concatenate([qd, qdd])
+    return f
+
+
+def check_dynamics(model: PlanarModel, phases: list[PhaseNodes]) -> dict:
+    """Re-integrate each interval (and each phase open loop) with the solution's torques.
+
+    In contact phases the contact forces follow from the contact constraint; they are compared
+    with the solution's forces at the nodes. The touchdown impact is recomputed as the inelastic
+    impact map and compared with the first landing node's velocity.
+    """
+    out = {"max_error_q": 0.0, "max_error_qd": 0.0, "max_error_grf_n": 0.0, "open_loop_drift_q": [],
+           "impact_error_qd": 0.0}
+    for k, ph in enumerate(phases):
+        contacts = PHASES[ph.number - 1].contacts
+        for j in range(len(ph.t) - 1):
+            y0 = np.concatenate([ph.q[:, j], ph.qd[:, j]])
+            f = _rhs(model, ph.t[j], ph.t[j + 1], ph.tau[:, j], ph.tau[:, j + 1], contacts)
+            y1 = solve_ivp(f, (ph.t[j], ph.t[j + 1]), y0, rtol=1e-8, atol=1e-10).y[:, -1]
+            out["max_error_q"] = max(out["max_error_q"], float(np.abs(y1[:7] - ph.q[:, j + 1]).max()))
+            out["max_error_qd"] = max(out["max_error_qd"], float(np.abs(y1[7:] - ph.qd[:, j + 1]).max()))
+        for j in range(len(ph.t)):
+            _qdd, grf = model.contact_dynamics(ph.q[:, j], ph.qd[:, j], ph.tau[:, j], feet=contacts)
+            out["max_error_grf_n"] = max(out["max_error_grf_n"], float(np.abs(grf - ph.grf[:, j]).max()))
+        y = np.concatenate([ph.q[:, 0], ph.qd[:, 0]])
+        for j in range(len(ph.t) - 1):
+            f = _rhs(model, ph.t[j], ph.t[j + 1], ph.tau[:, j], ph.tau[:, j + 1], contacts)
+            y = solve_ivp(f, (ph.t[j], ph.t[j + 1]), y, rtol=1e-8, atol=1e-10).y[:, -1]
+        out["open_loop_drift_q"].append(float(np.abs(y[:7] - ph.q[:, -1]).max()))
+        if ph.number == 4 and k > 0:
+            out["impact_error_qd"] = float(np.abs(impact_map(model, ph.q[:, 0], phases[k - 1].qd[:, -1])
+                                                  - ph.qd[:, 0]).max())
+    return out
+
+
+def impact_map(model: PlanarModel, q: np.ndarray, qd_minus: np.ndarray) -> np.ndarray:
+    """Post-impact velocity of a perfectly inelastic touchdown of both feet (numpy):
+    qd+ = qd- - D^-1 J^T (J D^-1 J^T)^-1 J qd-."""
+    D = np.asarray(model.D(q))
+    J = np.vstack([np.asarray(model.J_front(q)), np.asarray(model.J_back(q))])
+    Dinv_Jt = np.linalg.solve(D, J.T)
+    lam = np.linalg.solve(J @ Dinv_Jt, J @ qd_minus)
+    return qd_minus - Dinv_Jt @ lam
+
+
+# ---- 2. geometry --------------------------------------------------------------------
+def robot_shapes(model: PlanarModel, outline: BodyOutline, q: np.ndarray, link_radius_m: float) -> dict:
+    """The robot at configuration q as named shapely geometries (world x, z)."""
+    R = rot(q[2])
+    base = q[0:2]
+    pts = np.asarray(model.points(q)).T  # 6 x 2
+    shapes = {"trunk": Polygon(base + outline.body_corners @ R.T)}
+    if len(outline.payload_corners):
+        shapes["payload"] = Polygon(base + outline.payload_corners @ R.T)
+    r_foot = model.lumped.foot_radius_m
+    for off, leg in ((0, "front"), (3, "back")):
+        hip, knee, foot = pts[off], pts[off + 1], pts[off + 2]
+        shapes[f"{leg}_thigh"] = LineString([hip, knee]).buffer(link_radius_m)
+        shapes[f"{leg}_shank"] = LineString([knee, foot]).buffer(link_radius_m)
+        shapes[f"{leg}_foot"] = Point(foot).buffer(r_foot)
+    return shapes
+
+
+def min_clearance(model: PlanarModel, outline: BodyOutline, q_samples: np.ndarray, times: np.ndarray,
+                  obstacles: np.ndarray, link_radius_m: float) -> tuple[float, float, str]:
+    """(min distance [m], its time [s], 'part/bar') between robot and bars over the samples;
+    0.0 when they overlap."""
+    bars = [box(o[0], o[2], o[1], o[3]) for o in np.asarray(obstacles)]
+    best = (float("inf"), 0.0, "")
+    for q, t in zip(q_samples, times):
+        for name, shp in robot_shapes(model, outline, q, link_radius_m).items():
+            for k, bar in enumerate(bars):
+                d = shp.distance(bar)
+                if d < best[0]:
+                    best = (float(d), float(t), f"{name}/bar{k}")
+    return best
+
+
+# ---- 3. limits ------------------------------------------------------------------------
+def check_limits(params: RobotParams, model: PlanarModel, traj: Trajectory, options: JumpOptions) -> dict:
+    """Ratios and violations of every limit over the 1 ms samples and the nodes."""
+    s = traj.sample_1ms()
+    q = np.vstack([s["q"], traj.q])
+    qd = np.vstack([s["qd"], traj.qd])
+    tau = np.vstack([s["tau"], traj.tau])
+    grf = np.vstack([s["grf"], traj.grf])
+    phase = np.concatenate([s["phase"], traj.phase])
+    lim = params.limits
+    joints = ("hip", "knee", "hip", "knee")
+    ang_v = 0.0
+    spd = 0.0
+    trq = 0.0
+    for c, j in enumerate(joints):
+        lo, hi = lim.range(j)
+        a = q[:, 3 + c]
+        ang_v = max(ang_v, float(np.max(np.maximum(lo - a, a - hi))))
+        spd = max(spd, float(np.max(np.abs(qd[:, 3 + c]) / lim.speed_max(j))))
+        tlo, thi = params.torque_limits_at_speed(j, qd[:, 3 + c])
+        tlo, thi = 2 * np.asarray(tlo), 2 * np.asarray(thi)
+        u = tau[:, c]
+        ratio = np.where(u >= 0, u / np.maximum(thi, 1e-9), u / np.minimum(tlo, -1e-9))
+        ratio = np.where((u > 0) & (thi <= 0), np.inf, ratio)
+        ratio = np.where((u < 0) & (tlo >= 0), np.inf, ratio)
+        trq = max(trq, float(np.max(ratio)))
+    fric = 0.0
+    fz_out = 0.0
+    foot_err = 0.0
+    free_min = float("inf")
+    r = model.lumped.foot_radius_m
+    for ph in PHASES:
+        m = phase == ph.number
+        if not np.any(m):
+            continue
+        mu = options.mu[ph.number - 1]
+        feet = np.array([np.asarray(model.feet(qq)) for qq in q[m]])  # n x 2 x 2
+        for fi, foot in enumerate(FEET):
+            tx, tz = grf[m, 2 * fi], grf[m, 2 * fi + 1]
+            if ph.in_contact(foot):
+                fric = max(fric, float(np.max(np.abs(tx) / np.maximum(mu * tz, 1e-9) * (np.abs(tx) > 1e-6))))
+                fz_out = max(fz_out, float(np.max(np.maximum(options.grf_z_min_n - tz, tz - options.grf_z_max_n))))
+                foot_err = max(foot_err, float(np.max(np.abs(feet[:, 1, fi] - r))))
+            else:
+                fz_out = max(fz_out, float(np.max(np.abs(grf[m, 2 * fi:2 * fi + 2]))))
+                free_min = min(free_min, float(np.min(feet[:, 1, fi] - r)))
+    return {"max_angle_violation_rad": ang_v, "max_speed_ratio": spd, "max_torque_ratio": trq,
+            "max_friction_ratio": fric, "max_force_bound_violation_n": fz_out,
+            "max_contact_foot_error_m": foot_err, "min_free_foot_height_m": free_min}
+
+
+def verify_jump(params: RobotParams, options: JumpOptions, traj: Trajectory,
+                phases: list[PhaseNodes] | None = None) -> VerificationReport:
+    """Run all three checks; ``phases`` (the solved nodes) enables the dynamics check."""
+    model = PlanarModel(params)
+    outline = BodyOutline.from_params(params)
+    rep = VerificationReport(passed=True)
+    if phases is not None:
+        dyn = check_dynamics(model, phases)
+        rep.dynamics_max_error_q = dyn["max_error_q"]
+        rep.dynamics_max_error_qd = dyn["max_error_qd"]
+        rep.dynamics_max_error_grf_n = dyn["max_error_grf_n"]
+        rep.dynamics_open_loop_drift_q = dyn["open_loop_drift_q"]
+        rep.impact_error_qd = dyn["impact_error_qd"]
+        if rep.dynamics_max_error_q > DYNAMICS_TOL_Q:
+            rep.failures.append(f"dynamics: re-integrated q differs by {rep.dynamics_max_error_q:.3g} "
+                                f"(> {DYNAMICS_TOL_Q}) at an interval end")
+        if rep.dynamics_max_error_qd > DYNAMICS_TOL_QD:
+            rep.failures.append(f"dynamics: re-integrated qd differs by {rep.dynamics_max_error_qd:.3g} "
+                                f"(> {DYNAMICS_TOL_QD}) at an interval end")
+        if rep.dynamics_max_error_grf_n > DYNAMICS_TOL_GRF_N:
+            rep.failures.append(f"dynamics: contact forces differ from the constrained dynamics' by "
+                                f"{rep.dynamics_max_error_grf_n:.3g} N (> {DYNAMICS_TOL_GRF_N})")
+        if rep.impact_error_qd > DYNAMICS_TOL_QD:
+            rep.failures.append(f"touchdown: landing velocity differs from the impact map's by "
+                                f"{rep.impact_error_qd:.3g}")
+    s = traj.sample_1ms()
+    d, t_at, part = min_clearance(model, outline, s["q"], s["t"], traj.obstacles, options.link_radius_m)
+    rep.min_clearance_m, rep.min_clearance_at_s, rep.min_clearance_part = d, t_at, part
+    rep.collides = d <= 0.0
+    if rep.collides:
+        rep.failures.append(f"collision: {part} at t = {t_at:.3f} s")
+    elif d < 0.5 * options.clearance_m:
+        rep.failures.append(f"clearance {d * 1000:.1f} mm ({part} at t = {t_at:.3f} s) is below half the "
+                            f"margin d_min = {options.clearance_m * 1000:.0f} mm")
+    lim = check_limits(params, model, traj, options)
+    rep.max_torque_ratio = lim["max_torque_ratio"]
+    rep.max_speed_ratio = lim["max_speed_ratio"]
+    rep.max_angle_violation_rad = lim["max_angle_violation_rad"]
+    rep.max_friction_ratio = lim["max_friction_ratio"]
+    rep.max_contact_foot_error_m = lim["max_contact_foot_error_m"]
+    rep.min_free_foot_height_m = lim["min_free_foot_height_m"]
+    if rep.max_torque_ratio > 1 + LIMIT_TOL:
+        rep.failures.append(f"torque beyond the torque-speed curve: ratio {rep.max_torque_ratio:.3f}")
+    if rep.max_speed_ratio > 1 + LIMIT_TOL:
+        rep.failures.append(f"joint speed beyond its limit: ratio {rep.max_speed_ratio:.3f}")
+    if rep.max_angle_violation_rad > LIMIT_TOL:
+        rep.failures.append(f"joint angle out of range by {rep.max_angle_violation_rad:.3g} rad")
+    if rep.max_friction_ratio > 1 + LIMIT_TOL:
+        rep.failures.append(f"contact force outside the friction cone: |Tx|/(mu Tz) = {rep.max_friction_ratio:.3f}")
+    if lim["max_force_bound_violation_n"] > 1e-2:
+        rep.failures.append(f"normal force out of bounds by {lim['max_force_bound_violation_n']:.3g} N")
+    if rep.max_contact_foot_error_m > CONTACT_TOL_M:
+        rep.failures.append(f"contact foot {rep.max_contact_foot_error_m * 1000:.1f} mm off the floor")
+    if rep.min_free_foot_height_m < -CONTACT_TOL_M:
+        rep.failures.append(f"free foot {-rep.min_free_foot_height_m * 1000:.1f} mm below the floor")
+    rep.passed = not rep.failures
+    return rep
