@@ -9,7 +9,8 @@
 * Gains are scheduled per phase; over the landing phase they are interpolated from the
   landing-start to the landing-end gains and the feed-forward torque is scaled by lambda.
 * Before the jump the robot goes smoothly from the pose it stands in to the trajectory's
-  first pose (the crouch), fading in that pose's feed-forward torque, and holds it a moment.
+  first pose (the crouch), fading in the static torques that hold that pose
+  (:mod:`jumpnav.control.jump_statics`), and holds it a moment.
 * After the trajectory a stand controller brings the joints back to the pose the robot
   stood in when the controller started, and holds it.
 
@@ -34,6 +35,7 @@ import numpy as np
 
 from jumpnav.control.jump_gains import JumpGains, PhaseGains
 from jumpnav.control.jump_reference import PHASE_NAMES, JumpReference
+from jumpnav.control.jump_statics import static_lumped_torques
 from jumpnav.errors import ModelError, ParameterError
 from jumpnav.robot.params import JOINTS, LEGS, RobotParams
 
@@ -101,6 +103,8 @@ class JumpController:
         self._t0: float | None = None
         self._last_k = 0
         self._jump_arrays()
+        u_static, _ = static_lumped_torques(params, reference.q[0])
+        self._static_ff = planar_to_legs(u_static[None, :], scale=0.5)[0]
         g = self.gains
         n_c, n_s = int(round(g.crouch_s / dt_s)), int(round(g.settle_s / dt_s))
         n_b = max(int(round(g.stand_blend_s / dt_s)), 1)
@@ -167,7 +171,9 @@ class JumpController:
         n_c = int(round(g.crouch_s / dt))
         n_s = int(round(g.settle_s / dt))
         s_move = _smoothstep(np.arange(n_c) / max(n_c, 1))[:, None]
-        q0, ff0 = self._jump_q[0], self._jump_ff[0]
+        # the crouch holds the first pose with the torques that keep it still (the plan's
+        # first torque already pushes off); the plan's feed-forward starts with the jump
+        q0, ff0 = self._jump_q[0], self._static_ff
         c_q = np.vstack([q_stand + s_move * (q0 - q_stand), np.tile(q0, (n_s, 1))])
         ds = _smoothstep_rate(np.arange(n_c) / max(n_c, 1), max(n_c, 1) * dt)
         c_qd = np.vstack([ds[:, None] * (q0 - q_stand), np.tile(self._jump_qd[0], (n_s, 1))])

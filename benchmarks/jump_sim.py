@@ -1,0 +1,124 @@
+"""Benchmark: optimized window jumps played on the 3D Mini Cheetah in MuJoCo (issue 4).
+
+    PYTHONPATH=src python -m benchmarks.jump_sim [--trials 100] [--quick]
+
+For each case (the paper's 0.13 m sill with the 2.25 kg payload, a 0.24 m sill without it,
+and 0.30 m without it), the jump is optimized (``jumpnav.jump.optimize_jump``, defaults),
+simulated with the 1 kHz controller under the torque limits, and measured: cleared, window
+contacts, landed upright, bar clearance, tracking. The paper's case then runs the robustness
+trials, and a deliberately too-weak feed-forward (tau_des x 0.5) as a negative control.
+
+Speed is reported as a ratio against a peer measured in the same run: the same scene
+stepped for the same simulated time by MuJoCo alone (no controller, no bookkeeping), so the
+figure separates our Python cost from MuJoCo's. CPU time of this process is used (other
+programs on the shared machine inflate the wall clock); both are reported.
+
+Writes benchmarks/results/jump_sim.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import tempfile
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from jumpnav.control.jump_gains import JumpGains
+from jumpnav.control.jump_reference import load_reference
+from jumpnav.jump.optimize import optimize_jump
+from jumpnav.jump.trajectory import save_npz
+from jumpnav.jump.window import Window
+from jumpnav.robot.params import load_params
+from jumpnav.sim.jump_robustness import run_robustness
+from jumpnav.sim.jump_sim import simulate_jump
+
+CASES = (("paper: 0.13 m sill, 2.25 kg", 0.13, 0.60, 2.25),
+         ("0.24 m sill, no payload", 0.24, 0.60, 0.0),
+         ("0.30 m sill, no payload (aim)", 0.30, 0.60, 0.0))
+OUT = Path(__file__).resolve().parent / "results" / "jump_sim.md"
+
+
+def bare_physics_cpu_s(scene, sim_time_s: float) -> float:
+    m = scene.model
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
+    n = int(round(sim_time_s / m.opt.timestep))
+    c0 = time.process_time()
+    for _ in range(n):
+        mujoco.mj_step(m, d)
+    return time.process_time() - c0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--trials", type=int, default=100)
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    base = load_params()
+    rows, details = [], {}
+    tmp = Path(tempfile.mkdtemp(prefix="jump_sim_bench_"))
+    paper_ref = paper_params = None
+    for label, sill, head, payload in CASES:
+        params = base.with_payload(payload) if payload else base
+        t0 = time.perf_counter()
+        try:
+            res = optimize_jump(params, Window(sill, head))
+            opt_ok, opt_note = res.success, "" if res.success else "; ".join(res.verification.failures)[:120]
+            traj = res.trajectory
+        except Exception as e:  # a failed solve is a result of this benchmark, not a crash
+            rows.append((label, "no (optimizer: " + str(e).splitlines()[0][:80] + ")", *["-"] * 8))
+            continue
+        opt_s = time.perf_counter() - t0
+        d = tmp / f"case_{sill:.2f}_{payload:g}"
+        d.mkdir()
+        save_npz(traj, d / "trajectory.npz")
+        ref = load_reference(d, params)
+        r, log, scene = simulate_jump(params, ref)
+        bare = bare_physics_cpu_s(scene, r.sim_time_s)
+        worst = max(r.max_joint_error_rad.values())
+        rows.append((label, f"{'yes' if opt_ok else 'no'} ({opt_s:.1f} s){' ' + opt_note if opt_note else ''}",
+                     "yes" if r.cleared else "no", str(r.window_contacts), "yes" if r.landed_upright else "no",
+                     f"{100 * r.min_bar_clearance_m:.1f}", f"{worst:.3f}", f"{100 * r.torque_saturation_fraction:.0f}",
+                     f"{r.realtime_factor_cpu:.1f}x ({r.realtime_factor:.1f}x wall)",
+                     f"{r.cpu_time_s / bare:.2f}"))
+        details[label] = r.to_dict()
+        if sill == 0.13:
+            paper_ref, paper_params = ref, params
+    lines = ["# Jump execution in MuJoCo (issue 4)", "",
+             f"Machine: {platform.machine()}, Python {platform.python_version()}, MuJoCo {mujoco.__version__}; "
+             "one process, 1 kHz controller in Python, 0.5 ms physics step, TorqueLimiter every step.", "",
+             "| case | optimized (time) | cleared | window contacts | upright | min bar clearance [cm] | "
+             "max joint error [rad] | torque saturated [% steps] | real time (CPU) | loop / bare MuJoCo |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    lines += ["", "*loop / bare MuJoCo*: CPU time of the whole simulated jump (controller, limiter, contact "
+              "counting, logging) over MuJoCo stepping the same scene for the same time alone (the peer)."]
+    if paper_ref is not None:
+        weak, _, _ = simulate_jump(paper_params, paper_ref, gains=JumpGains(ff_scale=0.5))
+        lines += ["", "## Negative control", "",
+                  f"Paper's case with the feed-forward torque halved (tau_des x 0.5): success **{weak.success}**, "
+                  f"failures: {', '.join(weak.failures) or 'none'}."]
+        t0 = time.perf_counter()
+        rep = run_robustness(paper_params, paper_ref, trials=args.trials, seed=args.seed)
+        rob_s = time.perf_counter() - t0
+        lines += ["", "## Robustness (paper's case)", "",
+                  f"{rep.trials} trials, seed {rep.seed}: success rate **{100 * rep.success_rate:.0f} %** "
+                  f"({rob_s:.0f} s). Each trial: trunk and payload mass x U(0.9, 1.1), payload moved "
+                  "U(+-2 cm) x, U(+-1 cm) y, friction U(0.4, 1.0), motor strength U(0.9, 1.1), control latency "
+                  "U(0, 2 ms), touchdown timing U(+-20 ms) via the landing ground height.", "",
+                  "| failure reason | trials |", "|---|---|"]
+        lines += [f"| {k} | {v} |" for k, v in sorted(rep.failures.items(), key=lambda kv: -kv[1])] or ["| none | 0 |"]
+        details["robustness"] = rep.to_dict()
+    lines += ["", "<details><summary>full results (JSON)</summary>", "", "```json",
+              json.dumps(details, indent=1, default=float), "```", "</details>", ""]
+    OUT.write_text("\n".join(lines))
+    print("\n".join(lines[:40]))
+
+
+if __name__ == "__main__":
+    main()
