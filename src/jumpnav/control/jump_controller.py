@@ -30,6 +30,8 @@ Joint order everywhere: FL, FR, RL, RR x abad, hip, knee (see :mod:`jumpnav.robo
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
@@ -76,6 +78,14 @@ def _gain_rows(g: PhaseGains, abad_kp: float, abad_kd: float) -> tuple[np.ndarra
     kp = np.tile([abad_kp, g.kp_hip, g.kp_knee], 4)
     kd = np.tile([abad_kd, g.kd_hip, g.kd_knee], 4)
     return kp, kd
+
+
+def trunk_pitch(root_qpos: np.ndarray, root_qvel: np.ndarray) -> tuple[float, float]:
+    """(pitch [rad], pitch rate [rad/s]) of a free joint: pitch about +y, nose down positive
+    (ZYX Euler angles); the rate is the body-frame angular velocity about y."""
+    w, x, y, z = root_qpos[3:7]
+    s = 2.0 * (w * y - z * x)
+    return math.asin(max(-1.0, min(1.0, s))), float(root_qvel[4])
 
 
 class JumpController:
@@ -133,6 +143,11 @@ class JumpController:
                 ff[k] *= g.landing_ff_scale
         self._jump_ff, self._jump_kp, self._jump_kd = ff, kp, kd
         self._jump_stage = r.phase.astype(int)  # 1..4 -> STAGES index
+        self._jump_pitch = r.q[:, 2].copy()
+        self._jump_pitch_rate = r.qd[:, 2].copy()
+        # trunk torque +M (nose down) is a back-hip torque -M, shared by the two back legs
+        self._pitch_w = np.array([0.0 if (leg[0] == "F" or j != "hip") else -0.5
+                                  for leg in LEGS for j in JOINTS])
 
     # ---- starting ----------------------------------------------------------------
     def bind(self, model: mujoco.MjModel) -> None:
@@ -143,6 +158,11 @@ class JumpController:
             raise ModelError(f"model has no Mini Cheetah joint {e}") from None
         self._qpos_adr = np.array([model.jnt_qposadr[j] for j in jids])
         self._dof_adr = np.array([model.jnt_dofadr[j] for j in jids])
+        root = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
+        if not root:
+            raise ModelError("model has no free joint (the trunk must float)")
+        self._root_qpos = int(model.jnt_qposadr[root[0]])
+        self._root_dof = int(model.jnt_dofadr[root[0]])
 
     def start(self, t0_s: float, data: mujoco.MjData | None = None, q_stand: np.ndarray | None = None) -> None:
         """Begin the crouch at time ``t0_s`` from the pose the robot is in.
@@ -200,6 +220,9 @@ class JumpController:
         self._kd = np.vstack([c_kd, self._jump_kd, b_kd])
         n_j = len(self._jump_q)
         self._stage = np.concatenate([np.zeros(n_c + n_s, int), self._jump_stage, np.full(n_b, 5)])
+        self._pitch = np.concatenate([np.zeros(n_c + n_s), self._jump_pitch, np.zeros(n_b)])
+        self._pitch_rate = np.concatenate([np.zeros(n_c + n_s), self._jump_pitch_rate, np.zeros(n_b)])
+        self._pitch_on = (self._stage == 2) & (g.pitch_kp > 0 or g.pitch_kd > 0)
         self.jump_start_s = (n_c + n_s) * dt
         """Time from :meth:`start` to the first sample of the trajectory [s]."""
         self.jump_end_s = (n_c + n_s + n_j - 1) * dt
@@ -219,19 +242,30 @@ class JumpController:
         k = self._index(t_s)
         return self._q[k], self._qd[k], self._ff[k], self._kp[k], self._kd[k]
 
-    def compute_from_state(self, q: np.ndarray, qd: np.ndarray, t_s: float) -> np.ndarray:
+    def compute_from_state(self, q: np.ndarray, qd: np.ndarray, t_s: float,
+                           pitch: float | None = None, pitch_rate: float | None = None) -> np.ndarray:
         """Eq. 18 for 12 measured joint angles and speeds at time ``t_s`` -> 12 torques [N m]
-        (not yet clamped to the motors: pass them through a TorqueLimiter)."""
+        (not yet clamped to the motors: pass them through a TorqueLimiter).
+
+        ``pitch`` [rad, nose down positive] and ``pitch_rate`` [rad/s] of the trunk are used
+        only by the optional pitch feedback of the rear-feet phase (JumpGains.pitch_kp/kd)."""
         k = self._index(t_s)
         self._last_k = k
-        return self._ff[k] + self._kp[k] * (self._q[k] - q) + self._kd[k] * (self._qd[k] - qd)
+        tau = self._ff[k] + self._kp[k] * (self._q[k] - q) + self._kd[k] * (self._qd[k] - qd)
+        if self._pitch_on[k] and pitch is not None:
+            g = self.gains
+            m = g.pitch_kp * (self._pitch[k] - pitch) + g.pitch_kd * (self._pitch_rate[k] - (pitch_rate or 0.0))
+            tau = tau + m * self._pitch_w
+        return tau
 
     def compute(self, data: mujoco.MjData, t_s: float | None = None) -> np.ndarray:
         """Eq. 18 on the joints of ``data`` at time ``t_s`` (default ``data.time``)."""
         if self._qpos_adr is None:
             self.bind(data.model)
         t = data.time if t_s is None else t_s
-        return self.compute_from_state(data.qpos[self._qpos_adr], data.qvel[self._dof_adr], t)
+        pitch, rate = trunk_pitch(data.qpos[self._root_qpos:self._root_qpos + 7],
+                                  data.qvel[self._root_dof:self._root_dof + 6])
+        return self.compute_from_state(data.qpos[self._qpos_adr], data.qvel[self._dof_adr], t, pitch, rate)
 
     @property
     def phase(self) -> str:

@@ -61,6 +61,10 @@ class JumpGains:
         settle_s: time holding the first pose before the jump starts [s].
         stand_blend_s: time to move from the last trajectory pose back to the standing
             pose after landing [s].
+        pitch_kp [N m/rad], pitch_kd [N m s/rad]: trunk-pitch feedback on the back hips
+            during the rear-feet phase (an addition to eq. 18, 0 = the paper's controller):
+            with only the rear feet down, the pitch is not fixed by the joint angles, and an
+            error in it at take-off becomes a rotation error over the whole flight.
     """
 
     all_feet: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
@@ -76,12 +80,14 @@ class JumpGains:
     crouch_s: float = 0.5
     settle_s: float = 0.2
     stand_blend_s: float = 0.4
+    pitch_kp: float = 0.0
+    pitch_kd: float = 0.0
 
     def __post_init__(self):
         for name in ("all_feet", "rear_feet", "flight", "landing_start", "landing_end", "stand"):
             if not isinstance(getattr(self, name), PhaseGains):
                 raise ParameterError(f"{name} must be PhaseGains, got {type(getattr(self, name)).__name__}")
-        for name in ("abad_kp", "abad_kd", "crouch_s", "settle_s", "stand_blend_s"):
+        for name in ("abad_kp", "abad_kd", "crouch_s", "settle_s", "stand_blend_s", "pitch_kp", "pitch_kd"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ParameterError(f"{name} must be a finite number >= 0, got {v!r}")

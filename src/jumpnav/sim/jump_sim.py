@@ -21,7 +21,7 @@ from dataclasses import asdict, dataclass, field
 import mujoco
 import numpy as np
 
-from jumpnav.control.jump_controller import CONTROL_DT_S, STAGES, JumpController
+from jumpnav.control.jump_controller import CONTROL_DT_S, STAGES, JumpController, trunk_pitch
 from jumpnav.control.jump_gains import JumpGains
 from jumpnav.control.jump_reference import JumpReference
 from jumpnav.errors import ParameterError
@@ -197,6 +197,9 @@ def _apply_perturbation(model: mujoco.MjModel, p: JumpPerturbation) -> None:
         model.body_pos[pay, 1] += p.payload_offset_m[1]
     if p.friction is not None:
         model.geom_friction[:, 0] = p.friction
+    if p.strength > 1.0:
+        # stronger motors: MuJoCo's own ctrlrange clamp must not undo the TorqueLimiter's
+        model.actuator_ctrlrange *= p.strength
 
 
 def _as_slice(ids: np.ndarray):
@@ -293,11 +296,11 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
     n_ctrl = int(round((ctrl.timeline_duration_s + cfg.after_s) / CONTROL_DT_S)) + 1
     q_home = qpos0[7:].copy()
     qa, da, act = _as_slice(idx.qpos_adr), _as_slice(idx.dof_adr), _as_slice(idx.actuator_id)
-    root_q = idx.root_qpos_adr
+    root_q, root_v = idx.root_qpos_adr, idx.root_dof_adr
     # state history for the latency (one entry per physics step)
     hist_len = lat_steps + 1
-    hist_q = np.tile(data.qpos[qa], (hist_len, 1))
-    hist_qd = np.zeros((hist_len, 12))
+    hist_q = np.tile(data.qpos, (hist_len, 1))
+    hist_qd = np.zeros((hist_len, model.nv))
     h = 0
 
     qpos_log = np.zeros((n_ctrl, model.nq))
@@ -319,9 +322,10 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
         t = data.time
         if lat_steps:
             j = (h - lat_steps) % hist_len
-            q_obs, qd_obs = hist_q[j], hist_qd[j]
+            qpos_obs, qvel_obs = hist_q[j], hist_qd[j]
         else:
-            q_obs, qd_obs = data.qpos[qa], data.qvel[da]
+            qpos_obs, qvel_obs = data.qpos, data.qvel
+        q_obs, qd_obs = qpos_obs[qa], qvel_obs[da]
         qd_now = data.qvel[da]
         i = k - n_stand
         if i < 0:
@@ -329,7 +333,8 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
         else:
             if i == 0:
                 ctrl.start(t, q_stand=q_home)
-            tau_cmd = ctrl.compute_from_state(q_obs, qd_obs, t)
+            pitch, rate = trunk_pitch(qpos_obs[root_q:root_q + 7], qvel_obs[root_v:root_v + 6])
+            tau_cmd = ctrl.compute_from_state(q_obs, qd_obs, t, pitch, rate)
         tau = limiter.clamp(tau_cmd, qd_now)
         data.ctrl[act] = tau
         foot = 0.0
@@ -337,8 +342,8 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
             step(model, data)
             if lat_steps:
                 h = (h + 1) % hist_len
-                hist_q[h] = data.qpos[qa]
-                hist_qd[h] = data.qvel[da]
+                hist_q[h] = data.qpos
+                hist_qd[h] = data.qvel
             ncon = data.ncon
             if ncon:
                 kk = kind[data.contact.geom[:ncon]]
