@@ -63,7 +63,8 @@ def test_eq18_each_leg_half_the_lumped_torque(params, ref):
 
 
 def test_landing_gains_interpolated_and_ff_scaled(params, ref):
-    g = JumpGains(landing_start=PhaseGains(10, 1, 12, 1), landing_end=PhaseGains(30, 3, 36, 3), landing_ff_scale=0.4)
+    g = JumpGains(landing_start=PhaseGains(10, 1, 12, 1), landing_end=PhaseGains(30, 3, 36, 3), landing_ff_scale=0.4,
+                  landing_mode="plan")
     c = JumpController(params, ref, g)
     c.start(0.0, q_stand=planar_to_legs(ref.q[:1, 3:])[0])
     r = c.ref
@@ -80,6 +81,25 @@ def test_landing_gains_interpolated_and_ff_scaled(params, ref):
     assert c.phase_at(c.jump_start_s + t_land + 0.01) == "landing"
 
 
+def test_absorb_landing_moves_to_the_stand_pose(params, ref):
+    g = JumpGains(landing_start=PhaseGains(10, 1, 12, 1), landing_end=PhaseGains(30, 3, 36, 3), landing_ff_scale=0.4,
+                  landing_mode="absorb", landing_s=0.3)
+    c = JumpController(params, ref, g)
+    stand = planar_to_legs(np.array([[-0.7, 1.4, -0.7, 1.4]]))[0]
+    c.start(0.0, q_stand=stand)
+    r = c.ref
+    t_td = c.jump_start_s + r.landing_start_s
+    q0, _, ff0, kp0, _ = c.desired(t_td)
+    q1, qd1, ff1, kp1, _ = c.desired(t_td + 0.3)
+    k = r.index(r.landing_start_s)
+    np.testing.assert_allclose(q0, planar_to_legs(r.q[k:k + 1, 3:])[0])  # the planned touchdown pose
+    np.testing.assert_allclose(ff0[NAMES.index("FL_hip")], 0.4 * 0.5 * r.tau_nm[k, 0])
+    np.testing.assert_allclose(q1, stand, atol=1e-12)
+    np.testing.assert_allclose(ff1, c._static_ff, atol=1e-12)
+    assert kp0[NAMES.index("RR_knee")] == pytest.approx(12) and kp1[NAMES.index("RR_knee")] == pytest.approx(36, abs=0.1)
+    assert c.phase_at(t_td + 0.29) == "landing" and c.phase_at(t_td + 0.31) == "stand"
+
+
 def test_crouch_starts_at_stand_pose_and_ends_at_first_pose(params, ref):
     c = JumpController(params, ref, JumpGains(crouch_s=0.4, settle_s=0.1))
     stand = planar_to_legs(np.array([[-0.7, 1.4, -0.7, 1.4]]))[0]
@@ -94,7 +114,8 @@ def test_crouch_starts_at_stand_pose_and_ends_at_first_pose(params, ref):
     # after the trajectory the stand returns to the starting pose and holds it
     q_end, qd_end, ff_end, *_ = c.desired(1.0 + c.duration_s + 5.0)
     np.testing.assert_allclose(q_end, stand)
-    assert np.all(qd_end == 0) and np.all(ff_end == 0)
+    assert np.all(qd_end == 0)
+    np.testing.assert_allclose(ff_end, c._static_ff)  # the standing pose's static torques
     c.compute_from_state(stand, np.zeros(12), 1.0 + c.duration_s)
     assert c.done and c.phase == "stand"
 

@@ -118,7 +118,10 @@ class JumpController:
         g = self.gains
         n_c, n_s = int(round(g.crouch_s / dt_s)), int(round(g.settle_s / dt_s))
         n_b = max(int(round(g.stand_blend_s / dt_s)), 1)
-        self.timeline_duration_s = (n_c + n_s + len(self._jump_q) + n_b - 1) * self.dt_s
+        n_j = len(self._jump_q)
+        if g.landing_mode == "absorb":
+            n_j = int(np.flatnonzero(self._jump_stage == 4)[0]) + max(int(round(g.landing_s / dt_s)), 1)
+        self.timeline_duration_s = (n_c + n_s + n_j + n_b - 1) * self.dt_s
         """Time from :meth:`start` until the stand pose is reached and held [s]."""
 
     # ---- the jump part of the timeline, independent of the starting pose ---------
@@ -201,27 +204,52 @@ class JumpController:
         s_gain = _smoothstep(np.arange(n_s) / max(n_s, 1))[:, None]
         c_kp = np.vstack([np.tile(kp_stand, (n_c, 1)), kp_stand + s_gain * (kp_1 - kp_stand)])
         c_kd = np.vstack([np.tile(kd_stand, (n_c, 1)), kd_stand + s_gain * (kd_1 - kd_stand)])
-        # stand: from the last pose back to the standing pose, feed-forward faded out,
-        # gains blended from the landing-end gains to the stand gains
+        # the jump: the plan's phases; with landing_mode "absorb" the plan stops at touchdown
+        # and the landing is a damped move from the touchdown pose to the standing pose
+        j_q, j_qd, j_ff = self._jump_q, self._jump_qd, self._jump_ff
+        j_kp, j_kd, j_st = self._jump_kp, self._jump_kd, self._jump_stage
+        j_p, j_pr = self._jump_pitch, self._jump_pitch_rate
+        if g.landing_mode == "absorb":
+            k4 = int(np.flatnonzero(j_st == 4)[0])
+            n_l = max(int(round(g.landing_s / dt)), 1)
+            u_l = np.arange(n_l) / n_l
+            s_l = _smoothstep(u_l)[:, None]
+            lin = u_l[:, None]
+            q_td = j_q[k4]
+            kp_a, kd_a = _gain_rows(g.landing_start, g.abad_kp, g.abad_kd)
+            kp_b, kd_b = _gain_rows(g.landing_end, g.abad_kp, g.abad_kd)
+            l_q = q_td + s_l * (q_stand - q_td)
+            l_qd = _smoothstep_rate(u_l, n_l * dt)[:, None] * (q_stand - q_td)
+            l_ff = (1 - lin) * j_ff[k4] + lin * self._static_ff
+            j_q = np.vstack([j_q[:k4], l_q])
+            j_qd = np.vstack([j_qd[:k4], l_qd])
+            j_ff = np.vstack([j_ff[:k4], l_ff])
+            j_kp = np.vstack([j_kp[:k4], kp_a + lin * (kp_b - kp_a)])
+            j_kd = np.vstack([j_kd[:k4], kd_a + lin * (kd_b - kd_a)])
+            j_st = np.concatenate([j_st[:k4], np.full(n_l, 4)])
+            j_p = np.concatenate([j_p[:k4], np.zeros(n_l)])
+            j_pr = np.concatenate([j_pr[:k4], np.zeros(n_l)])
+        # stand: from the last pose back to the standing pose, feed-forward blended to the
+        # static torques of the standing pose, gains blended to the stand gains
         n_b = max(int(round(g.stand_blend_s / dt)), 1)
         u_b = np.arange(1, n_b + 1) / n_b
         s_b = _smoothstep(u_b)[:, None]
-        qe, ffe = self._jump_q[-1], self._jump_ff[-1]
-        kpe, kde = self._jump_kp[-1], self._jump_kd[-1]
+        qe, ffe = j_q[-1], j_ff[-1]
+        kpe, kde = j_kp[-1], j_kd[-1]
         b_q = qe + s_b * (q_stand - qe)
         b_qd = _smoothstep_rate(u_b, n_b * dt)[:, None] * (q_stand - qe)
-        b_ff = (1 - s_b) * ffe
+        b_ff = ffe + s_b * (self._static_ff - ffe)
         b_kp = kpe + s_b * (kp_stand - kpe)
         b_kd = kde + s_b * (kd_stand - kde)
-        self._q = np.vstack([c_q, self._jump_q, b_q])
-        self._qd = np.vstack([c_qd, self._jump_qd, b_qd])
-        self._ff = np.vstack([c_ff, self._jump_ff, b_ff])
-        self._kp = np.vstack([c_kp, self._jump_kp, b_kp])
-        self._kd = np.vstack([c_kd, self._jump_kd, b_kd])
-        n_j = len(self._jump_q)
-        self._stage = np.concatenate([np.zeros(n_c + n_s, int), self._jump_stage, np.full(n_b, 5)])
-        self._pitch = np.concatenate([np.zeros(n_c + n_s), self._jump_pitch, np.zeros(n_b)])
-        self._pitch_rate = np.concatenate([np.zeros(n_c + n_s), self._jump_pitch_rate, np.zeros(n_b)])
+        self._q = np.vstack([c_q, j_q, b_q])
+        self._qd = np.vstack([c_qd, j_qd, b_qd])
+        self._ff = np.vstack([c_ff, j_ff, b_ff])
+        self._kp = np.vstack([c_kp, j_kp, b_kp])
+        self._kd = np.vstack([c_kd, j_kd, b_kd])
+        n_j = len(j_q)
+        self._stage = np.concatenate([np.zeros(n_c + n_s, int), j_st, np.full(n_b, 5)])
+        self._pitch = np.concatenate([np.zeros(n_c + n_s), j_p, np.zeros(n_b)])
+        self._pitch_rate = np.concatenate([np.zeros(n_c + n_s), j_pr, np.zeros(n_b)])
         self._pitch_on = (self._stage == 2) & (g.pitch_kp > 0 or g.pitch_kd > 0)
         self.jump_start_s = (n_c + n_s) * dt
         """Time from :meth:`start` to the first sample of the trajectory [s]."""

@@ -6,9 +6,11 @@ Over the landing phase they are interpolated from ``landing_start`` to ``landing
 the feed-forward torque is scaled by ``landing_ff_scale`` (the paper's lambda). The abad
 joints are held at zero with their own gains throughout.
 
-Defaults follow the published Mini Cheetah playback (MIT Cheetah-Software jump controllers:
-Kp 10, Kd 1 during the jump, Kp 20-25, Kd 1.5-2 on landing) and were then tuned in MuJoCo
-(see ``benchmarks/jump_sim.py`` and docs/jump_control.md).
+Defaults started from the published Mini Cheetah playback (MIT Cheetah-Software jump
+controllers: Kp 10, Kd 1 during the jump, Kp 20-25, Kd 1.5-2 on landing) and were tuned in
+MuJoCo (docs/jump_control.md): stiffer stance phases (Kp 60), trunk-pitch feedback in the
+rear-feet phase, and the "absorb" landing. :func:`paper_gains` gives the paper's controller
+(eq. 18 only, the plan's landing, lambda 0.5) for comparison.
 """
 
 from __future__ import annotations
@@ -65,23 +67,31 @@ class JumpGains:
             during the rear-feet phase (an addition to eq. 18, 0 = the paper's controller):
             with only the rear feet down, the pitch is not fixed by the joint angles, and an
             error in it at take-off becomes a rotation error over the whole flight.
+        landing_mode: "plan" (the paper: the plan's landing phase, gains interpolated, feed-
+            forward x lambda) or "absorb" (from the planned touchdown, a smooth move from the
+            touchdown pose to the standing pose over ``landing_s``, gains interpolated from
+            landing_start to landing_end, the feed-forward blended from lambda x the plan's
+            touchdown torque to the standing pose's static torques).
+        landing_s: duration of the "absorb" landing [s].
     """
 
-    all_feet: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
-    rear_feet: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
+    all_feet: PhaseGains = field(default_factory=lambda: PhaseGains(60.0, 2.0, 60.0, 2.0))
+    rear_feet: PhaseGains = field(default_factory=lambda: PhaseGains(60.0, 2.0, 60.0, 2.0))
     flight: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
-    landing_start: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.5, 20.0, 1.5))
-    landing_end: PhaseGains = field(default_factory=lambda: PhaseGains(40.0, 2.0, 40.0, 2.0))
+    landing_start: PhaseGains = field(default_factory=lambda: PhaseGains(60.0, 3.0, 60.0, 3.0))
+    landing_end: PhaseGains = field(default_factory=lambda: PhaseGains(80.0, 3.0, 80.0, 3.0))
     stand: PhaseGains = field(default_factory=lambda: PhaseGains(60.0, 2.0, 60.0, 2.0))
     abad_kp: float = 40.0
     abad_kd: float = 1.0
-    landing_ff_scale: float = 0.5
+    landing_ff_scale: float = 1.0
     ff_scale: float = 1.0
     crouch_s: float = 0.5
     settle_s: float = 0.2
     stand_blend_s: float = 0.4
-    pitch_kp: float = 0.0
-    pitch_kd: float = 0.0
+    pitch_kp: float = 200.0
+    pitch_kd: float = 5.0
+    landing_mode: str = "absorb"
+    landing_s: float = 0.4
 
     def __post_init__(self):
         for name in ("all_feet", "rear_feet", "flight", "landing_start", "landing_end", "stand"):
@@ -91,6 +101,10 @@ class JumpGains:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ParameterError(f"{name} must be a finite number >= 0, got {v!r}")
+        if self.landing_mode not in ("plan", "absorb"):
+            raise ParameterError(f"landing_mode must be 'plan' or 'absorb', got {self.landing_mode!r}")
+        if not (isinstance(self.landing_s, (int, float)) and math.isfinite(self.landing_s) and self.landing_s > 0):
+            raise ParameterError(f"landing_s must be a positive time in s, got {self.landing_s!r}")
         for name in ("landing_ff_scale", "ff_scale"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 <= v <= 2):
@@ -102,3 +116,12 @@ class JumpGains:
             return {1: self.all_feet, 2: self.rear_feet, 3: self.flight}[number]
         except KeyError:
             raise ParameterError(f"phase must be 1, 2 or 3 for fixed gains, got {number!r}") from None
+
+
+def paper_gains() -> JumpGains:
+    """The paper's controller as published: eq. 18 only (no pitch feedback), MIT's playback
+    gains, the plan's landing phase with interpolated gains and lambda = 0.5."""
+    return JumpGains(all_feet=PhaseGains(10.0, 1.0, 10.0, 1.0), rear_feet=PhaseGains(10.0, 1.0, 10.0, 1.0),
+                     flight=PhaseGains(10.0, 1.0, 10.0, 1.0), landing_start=PhaseGains(20.0, 1.5, 20.0, 1.5),
+                     landing_end=PhaseGains(25.0, 2.0, 25.0, 2.0), landing_ff_scale=0.5, pitch_kp=0.0,
+                     pitch_kd=0.0, landing_mode="plan")

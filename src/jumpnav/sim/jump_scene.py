@@ -27,6 +27,13 @@ from jumpnav.robot.params import RobotParams
 
 WINDOW_PREFIX = "window_"
 GROUND_NAMES = ("floor", "ground_takeoff", "ground_landing")
+CONTACT_TIMECONST_S = 0.005
+"""MuJoCo contact time constant of the jump scene [s] (solref, damping ratio 1).
+
+MuJoCo's default (0.02 s) is a soft contact: an 11 kg Mini Cheetah landing at 2 m/s sinks its
+foot balls more than 2 cm into the floor, and the shanks touch it. A rubber foot on a hard
+floor compresses a few mm; 5 ms (>= 2 physics steps of 0.5 ms, as MuJoCo requires) keeps
+the landing sink under about 5 mm."""
 """Geoms that are the ground (a foot on them is a foot on the ground)."""
 
 
@@ -65,7 +72,7 @@ def _box(world: ET.Element, name: str, lo, hi, rgba: str) -> None:
 
 def window_scene_mjcf(params: RobotParams, obstacles_m: np.ndarray, window_width_m: float = 0.6,
                       post_width_m: float = 0.05, bar_top_cap_m: float = 0.4, ground_dz_m: float = 0.0,
-                      step_x_m: float | None = None) -> ET.Element:
+                      step_x_m: float | None = None, contact_timeconst_s: float = CONTACT_TIMECONST_S) -> ET.Element:
     """MJCF of the robot, the floor and the window.
 
     Args:
@@ -77,6 +84,8 @@ def window_scene_mjcf(params: RobotParams, obstacles_m: np.ndarray, window_width
             (the optimizer's bar may reach very high).
         ground_dz_m: landing ground height relative to the take-off ground [m].
         step_x_m: where the landing ground starts [m] (default: the window's far face).
+        contact_timeconst_s: contact stiffness as MuJoCo's solref time constant [s], for
+            every geom of the scene (see CONTACT_TIMECONST_S).
     """
     obs = np.asarray(obstacles_m, float)
     if obs.ndim != 2 or obs.shape[1] != 4 or len(obs) == 0:
@@ -92,7 +101,10 @@ def window_scene_mjcf(params: RobotParams, obstacles_m: np.ndarray, window_width
         raise ParameterError(f"window_width_m {window_width_m:g} m is narrower than the robot ({robot_width:.2f} m)")
     if not np.isfinite(ground_dz_m) or abs(ground_dz_m) > 0.2:
         raise ParameterError(f"ground_dz_m must be within +-0.2 m, got {ground_dz_m!r}")
+    if not (np.isfinite(contact_timeconst_s) and 0.001 <= contact_timeconst_s <= 0.1):
+        raise ParameterError(f"contact_timeconst_s must be in [0.001, 0.1] s, got {contact_timeconst_s!r}")
     root = scene_mjcf(params, name="mini_cheetah_window_jump")
+    root.find("default/geom").set("solref", f"{contact_timeconst_s:g} 1")
     world = root.find("worldbody")
     half = window_width_m / 2
     top = 0.0

@@ -148,6 +148,8 @@ class JumpSimResult:
         wall_time_s, cpu_time_s, sim_time_s: cost of the simulation loop (wall clock and this
             process's CPU time, which other programs on the machine do not inflate) and the
             simulated time [s]; realtime_factor(_cpu) = sim / wall (cpu).
+        contacts_first_s: "robot geom-other geom" -> first time from the trajectory's start
+            [s], for every window contact and every non-foot robot part on the ground.
         failures: reasons when it did not succeed.
     """
 
@@ -174,6 +176,7 @@ class JumpSimResult:
     realtime_factor_cpu: float
     payload_kg: float
     perturbation: dict
+    contacts_first_s: dict = field(default_factory=dict)
     failures: tuple = field(default_factory=tuple)
 
     def to_dict(self) -> dict:
@@ -208,6 +211,19 @@ def _as_slice(ids: np.ndarray):
     if ids.size and np.all(np.diff(ids) == 1):
         return slice(int(ids[0]), int(ids[-1]) + 1)
     return ids
+
+
+def _note_contacts(model, data, ncon, kind, touched: dict) -> None:
+    """Record the robot geoms touching a window or touching the ground with a non-foot
+    part (rare events, looked up only when they happen) and the time they first did."""
+    for c in range(ncon):
+        g1, g2 = data.contact.geom[c]
+        k1, k2 = kind[g1], kind[g2]
+        if {k1, k2} in ({2, 3}, {1, 4}, {2, 4}):
+            robot = g1 if k1 in (1, 2) else g2
+            other = g2 if robot == g1 else g1
+            key = f"{model.geom(robot).name}-{model.geom(other).name}"
+            touched.setdefault(key, float(data.time))
 
 
 def _min_bar_clearance(model, qpos_log: np.ndarray, robot_geoms, bars, near_x, every: int = 2) -> float:
@@ -311,6 +327,7 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
     qd_log = np.zeros((n_ctrl, 12))
     foot_down = np.zeros(n_ctrl, dtype=bool)
     counts = np.zeros(3)
+    touched: dict = {}
     frame_every = None
     if recorder is not None:
         frame_every = max(1, int(round(1.0 / (recorder.fps * CONTROL_DT_S))))
@@ -350,6 +367,8 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
                 c = np.bincount(kk[:, 0] * 5 + kk[:, 1], minlength=25) @ pair_w
                 counts += c
                 foot += c[2]
+                if c[0] or c[1]:
+                    _note_contacts(model, data, ncon, kind, touched)
         if i >= 0:
             t_log[i] = t
             k_log[i] = ctrl._last_k
@@ -375,13 +394,14 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
     )
     saturated = np.any(np.abs(tau_log - tau_cmd_log) > 1e-6, axis=1)
     min_clear = _min_bar_clearance(model, qpos_log, robot_geoms, bars, near_x, every=2)
+    touched = {k: round(v - ctrl_t0 - ctrl.jump_start_s, 4) for k, v in touched.items()}
     result = _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_down,
-                       int(counts[0]), int(counts[1]), min_clear, wall, cpu, pert)
+                       int(counts[0]), int(counts[1]), min_clear, wall, cpu, pert, touched)
     return result, log, scene
 
 
 def _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_down, window_contacts,
-              body_ground, min_clear, wall, cpu, pert) -> JumpSimResult:
+              body_ground, min_clear, wall, cpu, pert, touched) -> JumpSimResult:
     r = ctrl.ref
     t_rel = log.t_s - log.ref_t_s  # time from the trajectory's first sample
     in_jump = (log.stage >= 1) & (log.stage <= 4)
@@ -458,5 +478,6 @@ def _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_do
         realtime_factor_cpu=float(sim_time / cpu) if cpu > 0 else float("inf"),
         payload_kg=float(params.payload.mass_kg),
         perturbation=asdict(pert),
+        contacts_first_s=touched,
         failures=tuple(failures),
     )
