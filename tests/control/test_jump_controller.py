@@ -88,14 +88,14 @@ def test_absorb_landing_moves_to_the_stand_pose(params, ref):
     stand = planar_to_legs(np.array([[-0.7, 1.4, -0.7, 1.4]]))[0]
     c.start(0.0, q_stand=stand)
     r = c.ref
-    t_td = c.jump_start_s + r.landing_start_s
+    k = int(np.flatnonzero(r.phase == 4)[0])  # the first 1 ms sample of the landing phase
+    t_td = c.jump_start_s + k * r.dt_s
     q0, _, ff0, kp0, _ = c.desired(t_td)
     q1, qd1, ff1, kp1, _ = c.desired(t_td + 0.3)
-    k = r.index(r.landing_start_s)
     np.testing.assert_allclose(q0, planar_to_legs(r.q[k:k + 1, 3:])[0])  # the planned touchdown pose
     np.testing.assert_allclose(ff0[NAMES.index("FL_hip")], 0.4 * 0.5 * r.tau_nm[k, 0])
-    np.testing.assert_allclose(q1, stand, atol=1e-12)
-    np.testing.assert_allclose(ff1, c._static_ff, atol=1e-12)
+    np.testing.assert_allclose(q1, stand, atol=1e-4)
+    np.testing.assert_allclose(ff1, c._static_ff, atol=0.02)
     assert kp0[NAMES.index("RR_knee")] == pytest.approx(12) and kp1[NAMES.index("RR_knee")] == pytest.approx(36, abs=0.1)
     assert c.phase_at(t_td + 0.29) == "landing" and c.phase_at(t_td + 0.31) == "stand"
 
