@@ -1,0 +1,87 @@
+"""The paper's case (0.13 m sill, 2.25 kg payload) optimized and played on the 3D robot in
+MuJoCo: it clears the window without touching it and lands upright; the left and right legs
+stay symmetric; a too-weak feed-forward makes the check report a failure.
+
+Real physics and the real optimizer (jumpnav.jump, default options): no stand-ins.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from jumpnav.cli.main import main
+from jumpnav.control.jump_gains import JumpGains
+from jumpnav.control.jump_reference import load_reference
+from jumpnav.jump.optimize import optimize_jump
+from jumpnav.jump.trajectory import save_npz
+from jumpnav.jump.window import Window
+from jumpnav.robot.params import load_params
+from jumpnav.sim.indexing import joint_names
+from jumpnav.sim.jump_sim import simulate_jump
+
+NAMES = joint_names()
+
+
+@pytest.fixture(scope="module")
+def paper_case(tmp_path_factory):
+    params = load_params().with_payload(2.25)
+    res = optimize_jump(params, Window(0.13, 0.60), verify=False)
+    d = tmp_path_factory.mktemp("paper_case")
+    save_npz(res.trajectory, d / "trajectory.npz")
+    (d / "summary.json").write_text(json.dumps({"payload_kg": 2.25}))
+    return params, load_reference(d, params), d
+
+
+@pytest.fixture(scope="module")
+def nominal(paper_case):
+    params, ref, _ = paper_case
+    return simulate_jump(params, ref)
+
+
+def test_paper_case_clears_without_touching_and_lands(nominal, paper_case):
+    res, log, scene = nominal
+    assert res.window_contacts == 0, res.contacts_first_s
+    assert res.cleared and res.landed_upright and res.success, res.failures
+    assert res.min_bar_clearance_m > 0.0
+    # it really flew: the feet left the ground near the planned time and came back
+    assert res.liftoff_s is not None and abs(res.liftoff_s - res.planned_liftoff_s) < 0.03
+    assert res.touchdown_s is not None and res.touchdown_s > res.liftoff_s + 0.2
+    assert res.rest_x_m > scene.window_x_max_m + 0.15
+    # the torque limits were respected on every step
+    limits = np.tile([18.0, 18.0, 28.0], 4)
+    assert np.all(np.abs(log.tau) <= limits + 1e-9)
+
+
+def test_left_and_right_legs_stay_symmetric(nominal):
+    _, log, _ = nominal
+    in_jump = (log.stage >= 1) & (log.stage <= 4)
+    for leg in ("F", "R"):
+        for joint in ("hip", "knee"):
+            left, right = NAMES.index(f"{leg}L_{joint}"), NAMES.index(f"{leg}R_{joint}")
+            assert np.max(np.abs(log.q[in_jump, left] - log.q[in_jump, right])) < 0.02, (leg, joint)
+    abad = [NAMES.index(f"{leg}_abad") for leg in ("FL", "FR", "RL", "RR")]
+    assert np.max(np.abs(log.roll_pitch_deg[:, 0])) < 3.0  # no roll
+    assert np.max(np.abs(log.q[:, abad])) < 0.15
+
+
+def test_too_weak_feedforward_is_reported_as_failure(paper_case):
+    params, ref, _ = paper_case
+    res, _, _ = simulate_jump(params, ref, gains=JumpGains(ff_scale=0.5))
+    assert not res.success
+    assert set(res.failures) & {"window_contact", "not_cleared", "tilted_over_20deg", "body_touched_ground"}
+
+
+def test_cli_simulate_writes_summary_and_figure(paper_case, capsys):
+    _, _, d = paper_case
+    assert main(["jump", "simulate", str(d), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    saved = json.loads((d / "sim_summary.json").read_text())
+    for key in ("cleared", "window_contacts", "landed_upright", "rest_x_m", "max_joint_error_rad",
+                "torque_saturation_fraction", "wall_time_s"):
+        assert key in saved and saved[key] == out[key]
+    assert saved["window_contacts"] == 0 and saved["payload_kg"] == 2.25
+    assert set(saved["max_joint_error_rad"]) == set(NAMES)
+    assert (d / "sim_tracking.png").stat().st_size > 20_000
