@@ -116,7 +116,7 @@ def window_scene_mjcf(params: RobotParams, obstacles_m: np.ndarray, window_width
     for side, s in (("left", 1.0), ("right", -1.0)):
         y_in, y_out = s * half, s * (half + post_width_m)
         _box(world, f"{WINDOW_PREFIX}post_{side}", (x0, min(y_in, y_out), 0.0), (x1, max(y_in, y_out), top),
-             "0.55 0.35 0.2 1")
+             "0.55 0.35 0.2 0.3")
     if ground_dz_m != 0.0:
         edge = x1 if step_x_m is None else step_x_m
         floor = world.find("geom[@name='floor']")

@@ -83,7 +83,7 @@ def _render(job: Path, out: Path) -> None:
     renderer = mujoco.Renderer(model, h, w)
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-    cam.azimuth, cam.elevation, cam.distance = 60.0, -12.0, 1.8
+    cam.azimuth, cam.elevation, cam.distance = 90.0, -10.0, 2.0
     frames = []
     for qpos in z["qpos"]:
         data.qpos[:] = qpos
