@@ -131,6 +131,10 @@ class JumpController:
         self._jump_q = planar_to_legs(r.q[:, 3:])
         self._jump_qd = planar_to_legs(r.qd[:, 3:])
         ff = planar_to_legs(r.tau_nm, scale=0.5 * g.ff_scale)
+        if g.friction_compensation:
+            a = self.params.actuator
+            qd_des = planar_to_legs(r.qd[:, 3:])
+            ff += a.joint_dry_friction_nm * np.tanh(qd_des / 0.2) + a.joint_damping_nms_per_rad * qd_des
         kp = np.zeros((n, 12))
         kd = np.zeros((n, 12))
         t_land = r.landing_start_s

@@ -73,6 +73,10 @@ class JumpGains:
             landing_start to landing_end, the feed-forward blended from lambda x the plan's
             touchdown torque to the standing pose's static torques).
         landing_s: duration of the "absorb" landing [s].
+        friction_compensation: add the joints' dry friction and viscous damping (from the
+            robot parameters) along the desired joint speed to the feed-forward torque of the
+            jump; the planar plan has no joint friction, and in the flight and the swing of the
+            lifted legs its torques are as small as that friction (0.2 N m per joint).
     """
 
     all_feet: PhaseGains = field(default_factory=lambda: PhaseGains(60.0, 2.0, 60.0, 2.0))
@@ -92,6 +96,7 @@ class JumpGains:
     pitch_kd: float = 5.0
     landing_mode: str = "absorb"
     landing_s: float = 0.4
+    friction_compensation: bool = True
 
     def __post_init__(self):
         for name in ("all_feet", "rear_feet", "flight", "landing_start", "landing_end", "stand"):
@@ -124,4 +129,4 @@ def paper_gains() -> JumpGains:
     return JumpGains(all_feet=PhaseGains(10.0, 1.0, 10.0, 1.0), rear_feet=PhaseGains(10.0, 1.0, 10.0, 1.0),
                      flight=PhaseGains(10.0, 1.0, 10.0, 1.0), landing_start=PhaseGains(20.0, 1.5, 20.0, 1.5),
                      landing_end=PhaseGains(25.0, 2.0, 25.0, 2.0), landing_ff_scale=0.5, pitch_kp=0.0,
-                     pitch_kd=0.0, landing_mode="plan")
+                     pitch_kd=0.0, landing_mode="plan", friction_compensation=False)

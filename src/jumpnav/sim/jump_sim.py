@@ -219,7 +219,7 @@ def _note_contacts(model, data, ncon, kind, touched: dict) -> None:
     for c in range(ncon):
         g1, g2 = data.contact.geom[c]
         k1, k2 = kind[g1], kind[g2]
-        if {k1, k2} in ({2, 3}, {1, 4}, {2, 4}):
+        if k1 + k2 in (6, 9, 10):
             robot = g1 if k1 in (1, 2) else g2
             other = g2 if robot == g1 else g1
             key = f"{model.geom(robot).name}-{model.geom(other).name}"
@@ -286,24 +286,15 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
     substeps = max(1, round(CONTROL_DT_S / model.opt.timestep))
     lat_steps = int(round(pert.latency_s / model.opt.timestep))
 
-    # geom classes for contact bookkeeping: 0 other, 1 foot, 2 robot non-foot, 3 ground, 4 window
+    # geom classes for contact bookkeeping, as bits so that the sum of a pair names it:
+    # foot 1, other robot part 2, ground 4, window 8 -> foot-ground 5, body-ground 6,
+    # foot-window 9, body-window 10 (robot-robot and world-world pairs never collide)
     kind = np.zeros(model.ngeom, dtype=np.intp)
     foot_ids = {model.geom(f"{leg}_foot").id for leg in LEGS}
     for g in idx.robot_geoms:
         kind[g] = 1 if g in foot_ids else 2
-    kind[scene.ground_geoms] = 3
-    kind[scene.window_geoms] = 4
-    # pair code a * 5 + b -> (robot-window, body-ground, foot-ground) counts
-    pair_w = np.zeros((25, 3))
-    for a in range(5):
-        for b in range(5):
-            pa = {a, b}
-            if 4 in pa and (1 in pa or 2 in pa):
-                pair_w[a * 5 + b, 0] = 1
-            if pa == {2, 3}:
-                pair_w[a * 5 + b, 1] = 1
-            if pa == {1, 3}:
-                pair_w[a * 5 + b, 2] = 1
+    kind[scene.ground_geoms] = 4
+    kind[scene.window_geoms] = 8
     robot_geoms = [int(g) for g in idx.robot_geoms]
     bars = [int(b) for b in scene.bar_geoms]
     near_x = (float(reference.obstacles_m[:, 0].min()) - 0.45, float(reference.obstacles_m[:, 1].max()) + 0.45)
@@ -363,12 +354,18 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
                 hist_qd[h] = data.qvel
             ncon = data.ncon
             if ncon:
-                kk = kind[data.contact.geom[:ncon]]
-                c = np.bincount(kk[:, 0] * 5 + kk[:, 1], minlength=25) @ pair_w
-                counts += c
-                foot += c[2]
-                if c[0] or c[1]:
-                    _note_contacts(model, data, ncon, kind, touched)
+                pair = kind[data.contact.geom[:ncon]].sum(axis=1)
+                foot += 1
+                if pair.max() > 5:
+                    n_window = int(np.count_nonzero(pair >= 9))
+                    n_body = int(np.count_nonzero(pair == 6))
+                    counts[0] += n_window
+                    counts[1] += n_body
+                    foot -= bool(np.all(pair != 5))
+                    if n_window or n_body:
+                        _note_contacts(model, data, ncon, kind, touched)
+                elif pair.min() != 5:
+                    foot -= 1
         if i >= 0:
             t_log[i] = t
             k_log[i] = ctrl._last_k
