@@ -96,15 +96,42 @@ def ballistic_guess(prob: JumpProblem, window: Window) -> np.ndarray:
         for fi, foot in enumerate(FEET):
             if ph.in_contact(foot):
                 grf[2 * fi + 1] = weight / nc
+        tau = np.zeros((4, n + 1))
+        for j in range(n + 1):
+            tau[:, j], grf[:, j] = _inverse_dynamics(model, q[:, j], qd[:, j], qdd[:, j], ph, grf[:, j])
         x[f"q[{i}]"] = q
         x[f"qd[{i}]"] = qd
         x[f"qdd[{i}]"] = qdd
         x[f"grf[{i}]"] = grf
-        x[f"tau[{i}]"] = np.zeros((4, n + 1))
-        x.update(geometry_guess(prob, window, q, i))
+        x[f"tau[{i}]"] = tau
+        if i in (2, 3):
+            x.update(geometry_guess(prob, window, q, i))
     xv = lay.pack(x)
     lbx, ubx = lay.bounds()
     return np.clip(xv, lbx, ubx)
+
+
+def _inverse_dynamics(model, q, qd, qdd, ph, grf0, reg=1e-3):
+    """Torques and contact forces that best explain qdd (regularized least squares towards
+    the weight-sharing forces grf0); the base rows make this a compromise, not exact."""
+    h = np.asarray(model.D(q)) @ qdd + np.asarray(model.bias(q, qd)).ravel()
+    cols = [model.B]
+    idx = []
+    for fi, foot in enumerate(FEET):
+        if ph.in_contact(foot):
+            cols.append(np.asarray((model.J_front if foot == "front" else model.J_back)(q)).T)
+            idx += [2 * fi, 2 * fi + 1]
+    A = np.hstack(cols)
+    prior = np.concatenate([np.zeros(4), grf0[idx]])
+    scale = np.concatenate([np.full(4, 1.0), np.full(len(idx), 0.1)])
+    lhs = np.vstack([A, np.sqrt(reg) * np.diag(scale)])
+    rhs = np.concatenate([h, np.sqrt(reg) * scale * prior])
+    sol = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
+    grf = np.zeros(4)
+    grf[idx] = sol[4:]
+    for fi in range(2):  # keep the normal force non-negative
+        grf[2 * fi + 1] = max(grf[2 * fi + 1], 0.0)
+    return sol[:4], grf
 
 
 def geometry_guess(prob: JumpProblem, window: Window, q: np.ndarray, i: int) -> dict[str, np.ndarray]:
@@ -113,24 +140,25 @@ def geometry_guess(prob: JumpProblem, window: Window, q: np.ndarray, i: int) -> 
     hull = prob.outline.hull_points()
     n = q.shape[1]
     P = np.zeros((2, n))
+    C = np.zeros((2, n))
     wh = np.zeros((2, n))
     gam = np.zeros((4 * prob.n_box_points, n))
     lam = np.zeros((4 * N_OBSTACLES, n))
     mu = np.zeros((4 * N_OBSTACLES, n))
     rects = window.slots()
+    lo_b = hull.min(axis=0)
+    hi_b = hull.max(axis=0)
     for j in range(n):
         qj = q[:, j]
         R = rot(qj[2])
-        pts = np.vstack([np.asarray(model.points(qj)).T, qj[0:2] + hull @ R.T])
-        local = pts @ R  # rows: R^T p
-        lo, hi = local.min(axis=0), local.max(axis=0)
-        if prob.options.box_center == "mean":
-            c_loc = (pts.mean(axis=0)) @ R
-            half = np.maximum(np.abs(local - c_loc).max(axis=0), 0.03)
-            lo, hi = c_loc - half, c_loc + half
+        kp = np.asarray(model.points(qj)).T
+        local = (kp - qj[0:2]) @ R  # body-frame key points
+        lo = np.minimum(local.min(axis=0), lo_b)
+        hi = np.maximum(local.max(axis=0), hi_b)
         size = np.maximum(hi - lo, 0.06) * 1.02
         c_loc = 0.5 * (lo + hi)
-        P[:, j] = R @ c_loc
+        P[:, j] = qj[0:2] + R @ c_loc
+        C[:, j] = c_loc
         wh[:, j] = size
         ab = (local - c_loc) / size + 0.5
         for m, (a, b) in enumerate(ab):
@@ -148,5 +176,5 @@ def geometry_guess(prob: JumpProblem, window: Window, q: np.ndarray, i: int) -> 
             mk = np.array([max(v[0], 0), max(v[1], 0), max(-v[0], 0), max(-v[1], 0)])
             lam[4 * k:4 * k + 4, j] = lk
             mu[4 * k:4 * k + 4, j] = mk
-    return {f"box_center[{i}]": P, f"box_size[{i}]": wh, f"gamma[{i}]": gam,
+    return {f"box_center[{i}]": C, f"box_size[{i}]": wh, f"gamma[{i}]": gam,
             f"obca_lambda[{i}]": lam, f"obca_mu[{i}]": mu}

@@ -42,6 +42,7 @@ class JumpResult:
     params: RobotParams
     options: JumpOptions
     problem: JumpProblem = field(repr=False, default=None)
+    boxes: np.ndarray = field(repr=False, default=None)
 
     @property
     def phase_durations_s(self) -> list[float]:
@@ -77,6 +78,30 @@ class JumpResult:
         }
 
 
+def min_opening_m(params: RobotParams, options: JumpOptions) -> float:
+    """The lowest window opening the formulation can pass [m]: the trunk (and payload) height,
+    which the bounding box always contains, plus the margin d_min + link radius above and below."""
+    from jumpnav.jump.geometry import BodyOutline
+
+    hull = BodyOutline.from_params(params).hull_points()
+    thickness = float(hull[:, 1].max() - hull[:, 1].min())
+    return thickness + 2 * (options.clearance_m + options.link_radius_m)
+
+
+def check_opening(params: RobotParams, window: Window, options: JumpOptions) -> None:
+    """Raise SolveError (status ``Infeasible_Window``) for a window no pose of the robot fits."""
+    if not window.has_head:
+        return
+    need = min_opening_m(params, options)
+    opening = window.head_m - window.sill_m
+    if opening < need:
+        raise SolveError(
+            f"infeasible window: the opening {opening:.3f} m (sill {window.sill_m:g} m, head {window.head_m:g} m) "
+            f"is lower than the robot's thinnest profile plus margins, {need:.3f} m (trunk"
+            f"{' and payload' if params.payload.present else ''} height + 2 x (d_min + link radius))",
+            status="Infeasible_Window", details={"opening_m": opening, "min_opening_m": need})
+
+
 def get_problem(params: RobotParams, options: JumpOptions) -> JumpProblem:
     """The built NLP for this robot and options (cached)."""
     key = (params, options.structure_key())
@@ -96,6 +121,28 @@ def phases_from_solution(prob: JumpProblem, x: np.ndarray) -> list[PhaseNodes]:
         out.append(PhaseNodes(i, t, d[f"q[{i}]"], d[f"qd[{i}]"], d[f"tau[{i}]"], d[f"grf[{i}]"]))
         t0 = t[-1]
     return out
+
+
+def boxes_from_solution(prob: JumpProblem, x: np.ndarray) -> np.ndarray:
+    """The optimized bounding boxes at the trajectory's nodes, rows (P_x, P_z, w, h, pitch) [m,
+    rad]; NaN where the phase has no box (phases 1 and 4)."""
+    d = prob.layout.unpack(x)
+    rows = []
+    n_ph = len(PHASES)
+    for k, (ph, n) in enumerate(zip(PHASES, prob.options.intervals)):
+        i = ph.number
+        last = n + 1 if k == n_ph - 1 else n
+        q = d[f"q[{i}]"]
+        if f"box_center[{i}]" not in d:
+            rows.append(np.full((last, 5), np.nan))
+            continue
+        c, wh = d[f"box_center[{i}]"], d[f"box_size[{i}]"]
+        for j in range(last):
+            th = q[2, j]
+            R = np.array([[np.cos(th), np.sin(th)], [-np.sin(th), np.cos(th)]])
+            P = q[0:2, j] + R @ c[:, j]
+            rows.append(np.array([[P[0], P[1], wh[0, j], wh[1, j], th]]))
+    return np.vstack(rows)
 
 
 def trajectory_from_phases(prob: JumpProblem, phases: list[PhaseNodes], window: Window) -> Trajectory:
@@ -133,6 +180,7 @@ def optimize_jump(params: RobotParams, window: Window, options: JumpOptions | No
             message names the most violated constraint blocks.
     """
     options = options or JumpOptions()
+    check_opening(params, window, options)
     prob = get_problem(params, options)
     p = window_parameters(window)
     if warm_from is not None:
@@ -149,7 +197,8 @@ def optimize_jump(params: RobotParams, window: Window, options: JumpOptions | No
     else:
         rep = VerificationReport(passed=False, failures=["not verified"])
     return JumpResult(success=rep.passed, trajectory=traj, phases=phases, solution=sol, verification=rep,
-                      cost_terms=costs, window=window, params=params, options=options, problem=prob)
+                      cost_terms=costs, window=window, params=params, options=options, problem=prob,
+                      boxes=boxes_from_solution(prob, sol.x))
 
 
 __all__ = ["JumpResult", "optimize_jump", "get_problem", "SolveError"]

@@ -31,7 +31,7 @@ class CostWeights:
     final_q: float = 20.0
     qd: float = 1e-3
     qdd: float = 1e-5
-    qdd_smoothness: float = 1e-3
+    qdd_smoothness: float = 1e-4
     grf: float = 1e-5
     tau: float = 1e-4
     time_phase1: float = 10.0
@@ -75,14 +75,14 @@ class JumpOptions:
         weights: the cost weights.
     """
 
-    intervals: tuple[int, int, int, int] = (8, 8, 14, 10)
+    intervals: tuple[int, int, int, int] = (8, 12, 14, 10)
     duration_bounds_s: tuple[tuple[float, float], ...] = ((0.10, 0.40), (0.08, 0.30), (0.10, 0.80), (0.15, 0.40))
     mu_takeoff: float = 0.5
     mu_landing: float = 0.35
     grf_z_min_n: float = 0.0
     grf_z_max_n: float = 400.0
     clearance_m: float = 0.02
-    delta_max_m: float = 0.003
+    delta_max_m: float = 0.0005
     link_radius_m: float = 0.02
     obca_norm: str = "signed"
     contact_model: str = "position"

@@ -3,15 +3,21 @@
 Decision variables, per phase i (1..4) and node j = 0..N_i (named blocks ``q[i]``, ``qd[i]``,
 ``qdd[i]``, ``tau[i]``, ``grf[i]``): the planar state, its acceleration (implicit dynamics),
 the lumped torques and the ground forces; the phase durations ``T`` (bounded); the phase-2
-contact relaxation ``delta``; per node the bounding box (``box_center[i]``, ``box_size[i]``:
-w, h; ``gamma[i]``: convex weights of the key points, eq. 15) and the OBCA duals
-(``obca_lambda[i]``, ``obca_mu[i]``, eq. 17) for each of the two bars.
+contact relaxation ``delta``; per node of phases 2 and 3 (take-off and flight, where the
+bars are within reach) the bounding box (``box_center[i]``, ``box_size[i]``: w, h;
+``gamma[i]``: convex weights of the key points, eq. 15) and the OBCA duals (``obca_lambda[i]``,
+``obca_mu[i]``, eq. 17) for each of the two bars. In phases 1 and 4 (feet on the floor) the
+robot is kept entirely before / past the window by half-planes (``before_window``,
+``past_window``), which is what a box far from the bars reduces to.
 
 Constraints (named blocks, see :meth:`JumpProblem.block_names`):
   collocation_q / collocation_qd (eq. 10b, trapezoidal), dynamics (eq. 4, implicit in qdd),
   the contact constraint of eq. (5) in one of two forms (``JumpOptions.contact_model``):
-  contact_position (default: every contact foot stays at its pinned point at every node, the
-  position-level form of J qdd + Jdot qd = 0, which does not drift under the trapezoidal rule)
+  contact_position + contact_velocity (default: every contact foot stays at its pinned point,
+  at zero velocity, at every node: the integrated form of J qdd + Jdot qd = 0, which does not
+  drift; the trapezoidal rule of q gets a velocity correction J^T g along the contact normals,
+  ``contact_correction[i]``, as in Posa, Kuindersma, Tedrake, ICRA 2016, so that the two are
+  consistent)
   or contact_acceleration (J qdd + Jdot qd = 0 at the nodes, the paper's literal form),
   phase_continuity and torque_continuity (q, qd, tau continuous across phase boundaries),
   contact_height (phase 2: -delta <= z_C <= 0), touchdown_position and touchdown_velocity
@@ -167,9 +173,10 @@ class JumpProblem:
 
 
 def window_parameters(window: Window) -> np.ndarray:
-    """The NLP parameter vector of a window: the two bar rectangles, then x_obs."""
+    """The NLP parameter vector of a window: the two bar rectangles, x_obs, the near and far
+    faces of the window."""
     lower, upper = window.slots()
-    return np.concatenate([lower.as_row(), upper.as_row(), [window.x_far_m]])
+    return np.concatenate([lower.as_row(), upper.as_row(), [window.x_far_m, window.x_near_m, window.x_far_m]])
 
 
 def build_problem(params: RobotParams, options: JumpOptions | None = None) -> JumpProblem:
@@ -189,9 +196,11 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
                               ("final_configuration", "joint_speed", "joint_acceleration", "acceleration_smoothness",
                                "contact_force", "torque", "phase_time", "contact_relaxation",
                                "bounding_box")}
-    p = ca.SX.sym("window", 4 * N_OBSTACLES + 1)
+    p = ca.SX.sym("window", 4 * N_OBSTACLES + 3)
     rects = [p[4 * k:4 * k + 4] for k in range(N_OBSTACLES)]  # xmin, xmax, zmin, zmax
     x_obs = p[4 * N_OBSTACLES]
+    x_near = p[4 * N_OBSTACLES + 1]
+    x_far = p[4 * N_OBSTACLES + 2]
 
     big = 1e3
     q_lb = np.array([-1.0, 0.05, -1.3, lim.hip_range_rad[0], lim.knee_range_rad[0], lim.hip_range_rad[0], lim.knee_range_rad[0]])
@@ -252,7 +261,19 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
         cost["acceleration_smoothness"] += w.qdd_smoothness * ca.sumsqr(qdd[:, 1:] - qdd[:, :-1])
 
         # eq. (10b): trapezoidal collocation on q and qd
-        C.add("collocation_q", q[:, 1:] - q[:, :-1] - dt / 2 * (qd[:, 1:] + qd[:, :-1]))
+        defect_q = q[:, 1:] - q[:, :-1] - dt / 2 * (qd[:, 1:] + qd[:, :-1])
+        if opt.contact_model == "position" and ph.contacts:
+            # Posa et al. (2016): a velocity correction along the contact normals, J(q_k+1)^T g_k,
+            # makes position and velocity constraints at every node consistent with the rule.
+            nc = 2 * len(ph.contacts)
+            corr = L.add(f"contact_correction[{i}]", nc, n, -1.0, 1.0)
+            cols = []
+            for j in range(n):
+                qn = q[:, j + 1]
+                Jc = ca.vertcat(*[(model.J_front if f == "front" else model.J_back)(qn) for f in ph.contacts])
+                cols.append(Jc.T @ corr[:, j])
+            defect_q = defect_q - ca.horzcat(*cols)
+        C.add("collocation_q", defect_q)
         C.add("collocation_qd", qd[:, 1:] - qd[:, :-1] - dt / 2 * (qdd[:, 1:] + qdd[:, :-1]))
         if prev is not None:
             if i == 4 and opt.touchdown == "impact":
@@ -284,6 +305,7 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
                         jdqd = (model.Jdot_qd_front if foot == "front" else model.Jdot_qd_back)(qj, qdj)
                         C.add("contact_acceleration", J @ qddj + jdqd)
                     elif j > 0:  # node 0 is pinned already (initial state, continuity, touchdown)
+                        C.add("contact_velocity", J @ qdj)
                         if i == 1:
                             C.add("contact_position", feet[:, fi] - foot_stand[:, fi])
                         elif i == 2:
@@ -314,7 +336,10 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
             f0 = model.feet(q0)
             C.add("touchdown_position", f0[1, :].T - radius)
             C.add("touchdown_velocity", ca.vertcat(model.J_front(q0) @ qd0, model.J_back(q0) @ qd0))
-        _add_bounding_box_and_obca(L, C, cost, model, q, i, nn, hull, rects, d_safe, opt)
+        if i in (2, 3):
+            _add_bounding_box_and_obca(L, C, cost, model, q, i, nn, hull, rects, d_safe, opt)
+        else:
+            _add_half_plane(C, model, q, nn, hull, x_near, x_far, d_safe, before=(i == 1))
         prev = (q, qd, tau)
 
     # eq. (11): final configuration and phase times; eq. (18): land past the window
@@ -328,27 +353,52 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
     g = C.vector()
     f = sum(cost.values())
     prob = JumpProblem(params=params, options=opt, model=model, layout=L, constraints=C, x=x, p=p, f=f, g=g,
-                       cost_terms=cost, q_stand=q_stand, outline=outline, n_box_points=6 + len(hull))
+                       cost_terms=cost, q_stand=q_stand, outline=outline, n_box_points=6)
     prob.cost_function = ca.Function("costs", [x, p], list(cost.values()))
     return prob
 
 
+def _robot_points(model, qj, hull):
+    """The six key points (eq. 14) and the trunk/payload corners (world, SX), as columns."""
+    R = _rot_sx(qj[2])
+    kp = [model.points(qj)[:, m] for m in range(6)]
+    corners = [qj[0:2] + R @ ca.DM(h) for h in hull]
+    return kp, corners
+
+
+def _add_half_plane(C, model, q, nn, hull, x_near, x_far, d_safe, before: bool):
+    """Phases on the floor: every key point and body corner stays on the robot's side of the
+    window (before its near face in phase 1, past its far face in phase 4), by d_safe."""
+    for j in range(nn):
+        kp, corners = _robot_points(model, q[:, j], hull)
+        xs = ca.vertcat(*[p[0] for p in kp + corners])
+        if before:
+            C.add("before_window", x_near - d_safe - xs, 0.0, np.inf)
+        else:
+            C.add("past_window", xs - x_far - d_safe, 0.0, np.inf)
+
+
 def _add_bounding_box_and_obca(L, C, cost, model, q, i, nn, hull, rects, d_safe, opt):
     """Bounding box E(t_k) = R(pitch) B(w, h) + P of the key points (eq. 14-16) and its
-    OBCA distance to each bar (eq. 17), at every node of the phase."""
-    npts = 6 + len(hull)
-    P = L.add(f"box_center[{i}]", 2, nn, -10.0, 10.0)
+    OBCA distance to each bar (eq. 17), at every node of the phase.
+
+    The box turns with the body (R = R(pitch)), so its centre is kept in the body frame,
+    P = base + R c; the trunk and payload corners, rigid in that frame, are kept inside by
+    linear bounds on c, w, h (``box_body``); the six key points by convex weights gamma.
+    """
+    c = L.add(f"box_center[{i}]", 2, nn, -1.0, 1.0)
     wh = L.add(f"box_size[{i}]", 2, nn, 0.05, 2.0)
-    gam = L.add(f"gamma[{i}]", npts * 4, nn, 0.0, 1.0)
+    gam = L.add(f"gamma[{i}]", 6 * 4, nn, 0.0, 1.0)
     lam = L.add(f"obca_lambda[{i}]", 4 * N_OBSTACLES, nn, 0.0, np.inf)
     mu = L.add(f"obca_mu[{i}]", 4 * N_OBSTACLES, nn, 0.0, np.inf)
     G = ca.DM(BOX_FACES)
+    hx = np.asarray(hull)
     for j in range(nn):
         qj = q[:, j]
         R = _rot_sx(qj[2])
-        base = qj[0:2]
-        kp = [model.points(qj)[:, m] for m in range(6)] + [base + R @ ca.DM(h) for h in hull]
-        Pj, wj, hj = P[:, j], wh[0, j], wh[1, j]
+        kp, corners = _robot_points(model, qj, hull)
+        cj, wj, hj = c[:, j], wh[0, j], wh[1, j]
+        Pj = qj[0:2] + R @ cj
         if opt.box_center == "mean":
             C.add("box_center_mean", Pj - sum(kp) / len(kp))
         verts = [Pj + R @ ca.vertcat(v[0] * wj, v[1] * hj) for v in BOX_VERTICES]
@@ -357,6 +407,9 @@ def _add_bounding_box_and_obca(L, C, cost, model, q, i, nn, hull, rects, d_safe,
             gm = gam[4 * m:4 * m + 4, j]
             C.add("box_key_points", pm - sum(verts[v] * gm[v] for v in range(4)))
             C.add("box_weights", ca.sum1(gm) - 1.0)
+        C.add("box_body", ca.vertcat(cj[0] + wj / 2 - hx[:, 0].max(), hx[:, 0].min() - (cj[0] - wj / 2),
+                                     cj[1] + hj / 2 - hx[:, 1].max(), hx[:, 1].min() - (cj[1] - hj / 2)),
+              0.0, np.inf)
         cost["bounding_box"] += opt.weights.box * (wj**2 + hj**2)
         for k, r in enumerate(rects):
             lk = lam[4 * k:4 * k + 4, j]
