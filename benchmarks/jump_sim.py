@@ -28,14 +28,14 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from jumpnav.control.jump_gains import JumpGains
+from jumpnav.control.jump_gains import JumpGains, paper_gains
 from jumpnav.control.jump_reference import load_reference
 from jumpnav.jump.optimize import optimize_jump
 from jumpnav.jump.trajectory import save_npz
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import load_params
 from jumpnav.sim.jump_robustness import run_robustness
-from jumpnav.sim.jump_sim import simulate_jump
+from jumpnav.sim.jump_sim import JumpPerturbation, simulate_jump
 
 CASES = (("paper: 0.13 m sill, 2.25 kg", 0.13, 0.60, 2.25),
          ("0.24 m sill, no payload", 0.24, 0.60, 0.0),
@@ -63,6 +63,7 @@ def main() -> None:
     rows, details = [], {}
     tmp = Path(tempfile.mkdtemp(prefix="jump_sim_bench_"))
     paper_ref = paper_params = None
+    paper_rows = []
     for label, sill, head, payload in CASES:
         params = base.with_payload(payload) if payload else base
         t0 = time.perf_counter()
@@ -80,6 +81,9 @@ def main() -> None:
         ref = load_reference(d, params)
         r, log, scene = simulate_jump(params, ref)
         bare = bare_physics_cpu_s(scene, r.sim_time_s)
+        rp, _, _ = simulate_jump(params, ref, gains=paper_gains())
+        paper_rows.append((label, "yes" if r.success else "no (" + ", ".join(r.failures) + ")",
+                           "yes" if rp.success else "no (" + ", ".join(rp.failures) + ")"))
         worst = max(r.max_joint_error_rad.values())
         rows.append((label, f"{'yes' if opt_ok else 'no'} ({opt_s:.1f} s){' ' + opt_note if opt_note else ''}",
                      "yes" if r.cleared else "no", str(r.window_contacts), "yes" if r.landed_upright else "no",
@@ -98,7 +102,20 @@ def main() -> None:
     lines += ["| " + " | ".join(r) + " |" for r in rows]
     lines += ["", "*loop / bare MuJoCo*: CPU time of the whole simulated jump (controller, limiter, contact "
               "counting, logging) over MuJoCo stepping the same scene for the same time alone (the peer)."]
+    lines += ["", "## This controller against the paper's (same plan, same MuJoCo scene)", "",
+              "| case | jumpnav defaults (`JumpGains()`) | paper's controller (`paper_gains()`: eq. 18, Kp 10 / Kd 1, "
+              "plan landing, lambda 0.5) |", "|---|---|---|"]
+    lines += ["| " + " | ".join(r) + " |" for r in paper_rows]
     if paper_ref is not None:
+        lines += ["", "## One perturbation at a time (paper's case)", "", "| perturbation | success | failures |",
+                  "|---|---|---|"]
+        for kw in [dict(strength=0.9), dict(strength=0.95), dict(strength=1.1), dict(body_mass_scale=1.1),
+                   dict(body_mass_scale=0.9), dict(payload_mass_scale=1.1), dict(payload_offset_m=(0.02, 0.01)),
+                   dict(friction=0.4), dict(friction=0.6), dict(friction=0.8), dict(latency_s=0.002),
+                   dict(ground_dz_m=0.03), dict(ground_dz_m=-0.03)]:
+            rr, _, _ = simulate_jump(paper_params, paper_ref, perturbation=JumpPerturbation(**kw))
+            lines.append(f"| {kw} | {'yes' if rr.success else 'no'} | {', '.join(rr.failures) or '-'} "
+                         f"(first contact: {next(iter(rr.contacts_first_s), '-')}) |")
         weak, _, _ = simulate_jump(paper_params, paper_ref, gains=JumpGains(ff_scale=0.5))
         lines += ["", "## Negative control", "",
                   f"Paper's case with the feed-forward torque halved (tau_des x 0.5): success **{weak.success}**, "

@@ -8,8 +8,8 @@ joints are held at zero with their own gains throughout.
 
 Defaults started from the published Mini Cheetah playback (MIT Cheetah-Software jump
 controllers: Kp 10, Kd 1 during the jump, Kp 20-25, Kd 1.5-2 on landing) and were tuned in
-MuJoCo (docs/jump_control.md): stiffer stance phases (Kp 60), trunk-pitch feedback in the
-rear-feet phase, and the "absorb" landing. :func:`paper_gains` gives the paper's controller
+MuJoCo (docs/jump_control.md): Kp 20 / Kd 1 in the stance phases, trunk-pitch feedback in
+the rear-feet phase, joint-friction compensation, and the "absorb" landing. :func:`paper_gains` gives the paper's controller
 (eq. 18 only, the plan's landing, lambda 0.5) for comparison.
 """
 
@@ -79,8 +79,8 @@ class JumpGains:
             lifted legs its torques are as small as that friction (0.2 N m per joint).
     """
 
-    all_feet: PhaseGains = field(default_factory=lambda: PhaseGains(60.0, 2.0, 60.0, 2.0))
-    rear_feet: PhaseGains = field(default_factory=lambda: PhaseGains(60.0, 2.0, 60.0, 2.0))
+    all_feet: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
+    rear_feet: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
     flight: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
     landing_start: PhaseGains = field(default_factory=lambda: PhaseGains(60.0, 3.0, 60.0, 3.0))
     landing_end: PhaseGains = field(default_factory=lambda: PhaseGains(80.0, 3.0, 80.0, 3.0))
@@ -92,8 +92,8 @@ class JumpGains:
     crouch_s: float = 0.5
     settle_s: float = 0.2
     stand_blend_s: float = 0.4
-    pitch_kp: float = 200.0
-    pitch_kd: float = 5.0
+    pitch_kp: float = 100.0
+    pitch_kd: float = 0.0
     landing_mode: str = "absorb"
     landing_s: float = 0.4
     friction_compensation: bool = True

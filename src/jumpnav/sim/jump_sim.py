@@ -37,6 +37,8 @@ STILL_SPEED_M_S = 0.05
 """Largest trunk speed over the last 0.2 s of a robot standing still [m/s]."""
 STILL_RATE_RAD_S = 0.3
 """Largest trunk angular rate over the last 0.2 s of a robot standing still [rad/s]."""
+AIRBORNE_MIN_S = 0.02
+"""Shortest time with no foot on the ground that counts as the flight [s]."""
 CLEARANCE_CAP_M = 0.3
 """Bar clearances are measured up to this distance [m] (beyond it: reported as the cap)."""
 STAND_KP, STAND_KD = 60.0, 2.0
@@ -402,14 +404,21 @@ def _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_do
     r = ctrl.ref
     t_rel = log.t_s - log.ref_t_s  # time from the trajectory's first sample
     in_jump = (log.stage >= 1) & (log.stage <= 4)
-    # measured lift-off (no foot on the ground) and touchdown (a foot back on it)
+    # measured lift-off: the start of the first stretch of at least AIRBORNE_MIN_S with no
+    # foot on the ground (a foot flickering off for a step is not a flight); touchdown: the
+    # first foot back on the ground after it
     liftoff = touchdown = None
     after_start = np.flatnonzero(in_jump)
     if after_start.size:
-        air = np.flatnonzero(~foot_down[after_start[0]:]) + after_start[0]
-        if air.size:
-            liftoff = float(t_rel[air[0]])
-            down = np.flatnonzero(foot_down[air[0]:]) + air[0]
+        k0 = after_start[0]
+        air = ~foot_down[k0:]
+        n_min = int(round(AIRBORNE_MIN_S / CONTROL_DT_S))
+        run = np.convolve(air.astype(int), np.ones(n_min, int), mode="valid")
+        starts = np.flatnonzero(run == n_min)
+        if starts.size:
+            a = k0 + starts[0]
+            liftoff = float(t_rel[a])
+            down = np.flatnonzero(foot_down[a:]) + a
             if down.size:
                 touchdown = float(t_rel[down[0]])
     planned_td = r.landing_start_s
