@@ -132,3 +132,23 @@ def test_bad_inputs(params, ref):
         JumpGains(landing_ff_scale=float("nan"))
     with pytest.raises(ParameterError, match="JumpReference"):
         JumpController(params, {"t": 1})
+
+
+def test_friction_compensation_follows_the_desired_speed(params):
+    a = standing_arrays(params)
+    a["qd"][:, 4] = np.linspace(-5.0, 5.0, len(a["t"]))  # front knee speed sweeps through 0
+    ref = validate_arrays(a, params)
+    on = JumpController(params, ref, JumpGains(friction_compensation=True))
+    off = JumpController(params, ref, JumpGains(friction_compensation=False))
+    stand = planar_to_legs(ref.q[:1, 3:])[0]
+    for c in (on, off):
+        c.start(0.0, q_stand=stand)
+    knee = NAMES.index("FR_knee")
+    for t_rel, sign in ((0.05, -1.0), (0.55, 1.0)):  # phases 1 and 3 (the landing is replaced)
+        t = on.jump_start_s + t_rel
+        q_des, qd_des, ff_on, _, _ = on.desired(t)
+        ff_off = off.desired(t)[2]
+        extra = ff_on[knee] - ff_off[knee]
+        fric = params.actuator.joint_dry_friction_nm
+        assert np.sign(extra) == sign and fric * 0.99 < abs(extra) < fric + 0.1
+        assert ff_on[NAMES.index("FR_hip")] == ff_off[NAMES.index("FR_hip")]  # the hip does not move
