@@ -185,10 +185,10 @@ def optimize_jump(params: RobotParams, window: Window, options: JumpOptions | No
     p = window_parameters(window)
     if warm_from is not None:
         s = warm_from.solution
-        sol = solve_nlp(prob, p, s.x, s.lam_x, s.lam_g, warm=True, progress=progress)
+        sol = solve_nlp(prob, p, s.x, s.lam_x, s.lam_g, warm=True, progress=progress, settings=options)
     else:
         x0 = ballistic_guess(prob, window)
-        sol = solve_nlp(prob, p, x0, progress=progress)
+        sol = solve_nlp(prob, p, x0, progress=progress, settings=options)
     phases = phases_from_solution(prob, sol.x)
     traj = trajectory_from_phases(prob, phases, window)
     costs = prob.evaluate_costs(sol.x, p)

@@ -73,8 +73,7 @@ class _Progress(ca.Callback):
         return [0]
 
 
-def _ipopt_options(prob: JumpProblem, warm: bool, progress: bool) -> dict:
-    o = prob.options
+def _ipopt_options(o, prob: JumpProblem, warm: bool, progress: bool) -> dict:
     ip = {
         "linear_solver": "mumps",
         "max_iter": o.max_iter,
@@ -100,11 +99,13 @@ def _ipopt_options(prob: JumpProblem, warm: bool, progress: bool) -> dict:
     return opts
 
 
-def get_solver(prob: JumpProblem, warm: bool = False, progress: bool = False):
-    """The (cached) nlpsol of a problem, cold or warm-start flavour."""
-    key = ("warm" if warm else "cold", progress)
+def get_solver(prob: JumpProblem, warm: bool = False, progress: bool = False, settings=None):
+    """The (cached) nlpsol of a problem, cold or warm-start flavour, for the solver settings
+    (max_iter, tol, max_cpu_s) of ``settings`` (default: the problem's options)."""
+    o = settings or prob.options
+    key = ("warm" if warm else "cold", progress, o.max_iter, o.tol, o.max_cpu_s)
     if key not in prob.solvers:
-        prob.solvers[key] = ca.nlpsol(f"jump_{key[0]}", "ipopt", prob.nlp(), _ipopt_options(prob, warm, progress))
+        prob.solvers[key] = ca.nlpsol(f"jump_{key[0]}", "ipopt", prob.nlp(), _ipopt_options(o, prob, warm, progress))
     return prob.solvers[key]
 
 
@@ -130,9 +131,11 @@ def violation_by_block(prob: JumpProblem, x: np.ndarray, p: np.ndarray) -> dict[
 
 
 def solve_nlp(prob: JumpProblem, p: np.ndarray, x0: np.ndarray, lam_x0=None, lam_g0=None,
-              warm: bool = False, progress: bool = False) -> NlpSolution:
-    """Run IPOPT from x0 (and multipliers, when warm). Raises SolveError unless converged."""
-    solver = get_solver(prob, warm=warm and lam_g0 is not None, progress=progress)
+              warm: bool = False, progress: bool = False, settings=None) -> NlpSolution:
+    """Run IPOPT from x0 (and multipliers, when warm). Raises SolveError unless converged.
+
+    ``settings``: JumpOptions whose solver settings (max_iter, tol, max_cpu_s) to use."""
+    solver = get_solver(prob, warm=warm and lam_g0 is not None, progress=progress, settings=settings)
     lbx, ubx, lbg, ubg = prob.bounds()
     args = dict(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
     if warm and lam_g0 is not None:
@@ -146,7 +149,7 @@ def solve_nlp(prob: JumpProblem, p: np.ndarray, x0: np.ndarray, lam_x0=None, lam
     sol = NlpSolution(x=x, lam_x=np.asarray(res["lam_x"]).ravel(), lam_g=np.asarray(res["lam_g"]).ravel(),
                       f=float(res["f"]), status=status, iterations=int(stats.get("iter_count", -1)),
                       solve_time_s=elapsed, p=np.asarray(p, float), warm=warm)
-    if status not in CONVERGED or not stats.get("success", False) and status != "Solved_To_Acceptable_Level":
+    if status not in CONVERGED:
         viol = violation_by_block(prob, x, p)
         worst = sorted(viol.items(), key=lambda kv: -kv[1])[:4]
         named = ", ".join(f"{k} ({v:.3g})" for k, v in worst if v > 0) or "none (stopped at a feasible point)"

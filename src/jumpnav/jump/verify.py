@@ -40,8 +40,12 @@ DYNAMICS_TOL_QD = 1.0
 """Largest accepted end-of-interval error of the re-integrated qd [m/s or rad/s] (3 % of the
 hip speed limit)."""
 DYNAMICS_TOL_GRF_WEIGHT = 0.15
-"""Largest accepted difference of a contact force from the constrained dynamics', as a fraction
-of the robot's weight [-]."""
+"""Accepted difference of a contact force from the constrained dynamics', as a fraction of the
+robot's weight [-] ..."""
+DYNAMICS_TOL_GRF_PEAK = 0.08
+"""... or of the trajectory's peak contact force, whichever is larger [-]: the trapezoidal
+rule's accelerations are consistent with the contact constraint only to its order, so the
+forces carry a relative error (largest right after touchdown)."""
 LIMIT_TOL = 1e-3
 """Relative slack on limits (solver tolerance) [-]."""
 CONTACT_TOL_M = 1.5e-3
@@ -257,7 +261,8 @@ def verify_jump(params: RobotParams, options: JumpOptions, traj: Trajectory,
         if rep.dynamics_max_error_qd > DYNAMICS_TOL_QD:
             rep.failures.append(f"dynamics: re-integrated qd differs by {rep.dynamics_max_error_qd:.3g} "
                                 f"(> {DYNAMICS_TOL_QD}) at an interval end")
-        grf_tol = DYNAMICS_TOL_GRF_WEIGHT * model.total_mass_kg * GRAVITY_M_S2
+        peak = max(float(np.abs(p.grf).max()) for p in phases)
+        grf_tol = max(DYNAMICS_TOL_GRF_WEIGHT * model.total_mass_kg * GRAVITY_M_S2, DYNAMICS_TOL_GRF_PEAK * peak)
         if rep.dynamics_max_error_grf_n > grf_tol:
             rep.failures.append(f"dynamics: contact forces differ from the constrained dynamics' by "
                                 f"{rep.dynamics_max_error_grf_n:.3g} N (> {grf_tol:.3g} N)")

@@ -1,0 +1,58 @@
+"""``jumpnav jump``: bad input exits 2 leaving nothing; a run writes every file."""
+
+import json
+
+import numpy as np
+import pytest
+
+from jumpnav.cli.main import main
+
+
+@pytest.mark.parametrize("argv", [
+    ["--sill", "-0.1", "--head", "0.6"],
+    ["--sill", "nan", "--head", "0.6"],
+    ["--sill", "0.13", "--head", "inf"],
+    ["--sill", "0.30", "--head", "0.20"],
+    ["--sill", "0.13", "--head", "0.13"],
+    ["--sill", "0.13", "--head", "0.6", "--depth", "-0.05"],
+    ["--sill", "0.13", "--head", "0.6", "--payload", "-1"],
+    ["--sill", "0.13", "--head", "0.6", "--payload", "100"],
+    ["--sill", "0.13", "--head", "0.6", "--frobnicate"],
+])
+def test_bad_input_exits_2_and_leaves_nothing(argv, tmp_path, capsys):
+    out = tmp_path / "DIR"
+    with pytest.raises(SystemExit) as e:
+        raise SystemExit(main(["jump", "optimize", *argv, "--out", str(out)]))
+    assert e.value.code == 2
+    assert not out.exists() or not any(out.iterdir())
+    assert "error" in capsys.readouterr().err
+
+
+def test_max_height_rejects_unknown_option(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["jump", "max-height", "--payload", "0", "--heigth", "0.5"])
+    assert e.value.code == 2
+
+
+def test_infeasible_window_exits_1_without_trajectory(tmp_path, capsys):
+    out = tmp_path / "DIR"
+    code = main(["jump", "optimize", "--sill", "0.13", "--head", "0.33", "--payload", "2.25", "--out", str(out),
+                 "--json"])
+    assert code == 1
+    s = json.loads(capsys.readouterr().out)
+    assert s["success"] is False and s["status"] == "Infeasible_Window"
+    assert sorted(p.name for p in out.iterdir()) == ["summary.json"]
+
+
+def test_optimize_writes_every_file(tmp_path, capsys):
+    out = tmp_path / "DIR"
+    code = main(["jump", "optimize", "--sill", "0.13", "--head", "0.60", "--depth", "0.05", "--payload", "2.25",
+                 "--out", str(out), "--json", "--no-animation"])
+    s = json.loads(capsys.readouterr().out)
+    assert code == 0 and s["success"] is True
+    names = {p.name for p in out.iterdir()}
+    assert names == {"trajectory.npz", "jump.dat", "jump.csv", "summary.json", "joints.png"}
+    assert json.loads((out / "summary.json").read_text()) == s
+    with np.load(out / "trajectory.npz") as f:
+        assert f["obstacles"].shape == (2, 4)
+        assert f["t"][-1] == pytest.approx(sum(s["phase_durations_s"]), abs=1e-3)

@@ -1,0 +1,73 @@
+import math
+
+import numpy as np
+import pytest
+
+from jumpnav.errors import ParameterError
+from jumpnav.jump.trajectory import (DAT_COLUMNS, Trajectory, load_npz, read_csv, read_dat, save_npz, write_csv,
+                                     write_dat)
+
+
+def test_npz_round_trip(paper_jump, tmp_path):
+    p = save_npz(paper_jump.trajectory, tmp_path / "trajectory.npz")
+    back = load_npz(p)
+    for k, v in paper_jump.trajectory.arrays().items():
+        np.testing.assert_array_equal(getattr(back, k), v)
+    with np.load(p) as f:
+        assert f["q"].shape[1] == 7 and f["tau"].shape[1] == 4 and f["points"].shape[1:] == (6, 2)
+        assert set(np.unique(f["phase"])) == {1, 2, 3, 4}
+
+
+def test_dat_round_trip_equals_npz_at_1ms(paper_jump, tmp_path):
+    traj = paper_jump.trajectory
+    p = write_dat(traj, tmp_path / "jump.dat")
+    raw = read_dat(p)
+    assert raw.dtype == np.dtype("<f4") and raw.shape[1] == 22
+    assert p.stat().st_size == raw.size * 4
+    n = int(math.floor(traj.duration_s / 0.001 + 1e-9)) + 1
+    assert raw.shape[0] == n
+    t = 0.001 * np.arange(n)
+    k = 123  # an arbitrary sample, interpolated by hand from the npz arrays
+    for col, (arr, j) in enumerate([(traj.q, j) for j in range(7)] + [(traj.qd, j) for j in range(7)]
+                                   + [(traj.tau, j) for j in range(4)]):
+        assert raw[k, col] == pytest.approx(np.interp(t[k], traj.t, arr[:, j]), rel=1e-5, abs=1e-5)
+    csv = read_csv(write_csv(traj, tmp_path / "jump.csv"))
+    assert list(csv)[2:] == list(DAT_COLUMNS)
+    np.testing.assert_allclose(csv["q_z"], raw[:, 1], rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(csv["t"], t, atol=1e-4)
+
+
+def test_feet_on_the_floor_at_start_in_mit_convention(paper_jump, paper_params, tmp_path):
+    """Foot height from the first .dat sample with Cheetah-Software's leg formula (hip frame):
+    foot z = -(l_hip cos q_hip + l_knee cos(q_hip + q_knee)), rotated by the pitch."""
+    row = read_dat(write_dat(paper_jump.trajectory, tmp_path / "jump.dat"))[0].astype(float)
+    x, z, pitch = row[0:3]
+    l1, l2 = paper_params.leg.hip.length_m, paper_params.leg.knee.length_m
+    hip_x = paper_params.leg.abad_location_m[0]
+    for sign, (qh, qk) in ((1.0, row[3:5]), (-1.0, row[5:7])):
+        fx = -(l1 * math.sin(qh) + l2 * math.sin(qh + qk)) + sign * hip_x
+        fz = -(l1 * math.cos(qh) + l2 * math.cos(qh + qk))
+        world_z = z - math.sin(pitch) * fx + math.cos(pitch) * fz
+        assert world_z - paper_params.leg.foot_radius_m == pytest.approx(0.0, abs=1e-5)
+    assert np.all(row[7:14] == 0.0)  # at rest
+    assert row[3] == pytest.approx(paper_params.stance.hip_rad) and row[4] == pytest.approx(paper_params.stance.knee_rad)
+
+
+def test_trajectory_validates_shapes():
+    n = 3
+    good = dict(t=np.arange(n) * 0.1, q=np.zeros((n, 7)), qd=np.zeros((n, 7)), tau=np.zeros((n, 4)),
+                grf=np.zeros((n, 4)), phase=np.ones(n), points=np.zeros((n, 6, 2)), obstacles=np.zeros((0, 4)))
+    Trajectory(**good)
+    with pytest.raises(ParameterError, match="q must have shape"):
+        Trajectory(**{**good, "q": np.zeros((n, 6))})
+    with pytest.raises(ParameterError, match="strictly increasing"):
+        Trajectory(**{**good, "t": np.zeros(n)})
+    with pytest.raises(ParameterError, match="non-finite"):
+        Trajectory(**{**good, "tau": np.full((n, 4), np.nan)})
+
+
+def test_dat_of_wrong_size_is_rejected(tmp_path):
+    p = tmp_path / "bad.dat"
+    np.zeros(23, dtype="<f4").tofile(p)
+    with pytest.raises(ParameterError, match="22"):
+        read_dat(p)

@@ -1,0 +1,78 @@
+"""The independent check catches what it must."""
+
+import dataclasses
+
+import numpy as np
+
+from jumpnav.jump.trajectory import Trajectory
+from jumpnav.jump.verify import impact_map, min_clearance, robot_shapes, verify_jump
+from jumpnav.jump.geometry import BodyOutline
+from jumpnav.robot.planar import PlanarModel
+
+
+def test_hand_built_colliding_trajectory_is_caught(paper_params):
+    """The robot stands still for 0.2 s while a bar passes through its trunk."""
+    from jumpnav.jump.options import JumpOptions
+
+    model = PlanarModel(paper_params)
+    q0 = model.standing_q()
+    n = 5
+    t = np.linspace(0, 0.2, n)
+    q = np.tile(q0, (n, 1))
+    points = np.array([np.asarray(model.points(qq)).T for qq in q])
+    weight = model.total_mass_kg * 9.81
+    grf = np.tile([0.0, weight / 2, 0.0, weight / 2], (n, 1))
+    bar = np.array([[0.0, 0.05, 0.0, 0.4]])  # through the trunk, x in [0, 0.05]
+    traj = Trajectory(t=t, q=q, qd=np.zeros((n, 7)), tau=np.zeros((n, 4)), grf=grf, phase=np.ones(n),
+                      points=points, obstacles=bar)
+    rep = verify_jump(paper_params, JumpOptions(), traj)
+    assert rep.collides and not rep.passed
+    assert any("collision" in f for f in rep.failures)
+    # moved 1 m away, the same standing robot is clear, by the right distance
+    far = dataclasses.replace(traj, obstacles=np.array([[1.0, 1.05, 0.0, 0.4]]))
+    rep2 = verify_jump(paper_params, JumpOptions(), far)
+    assert not rep2.collides
+    reach = max(p[:, 0].max() for p in points) + JumpOptions().link_radius_m
+    assert rep2.min_clearance_m == np.float64(rep2.min_clearance_m)
+    assert abs(rep2.min_clearance_m - (1.0 - max(reach, 0.19))) < 0.03
+
+
+def test_solved_jump_with_a_raised_sill_collides(paper_jump, paper_params):
+    """The solved trajectory against a sill 10 cm higher than it was solved for."""
+    obs = paper_jump.trajectory.obstacles.copy()
+    obs[0, 3] += 0.10
+    traj = dataclasses.replace(paper_jump.trajectory, obstacles=obs)
+    rep = verify_jump(paper_params, paper_jump.options, traj, paper_jump.phases)
+    assert rep.collides and not rep.passed
+
+
+def test_tampered_torques_fail_the_dynamics_check(paper_jump, paper_params):
+    phases = [dataclasses.replace(p, tau=p.tau * (1.3 if p.number == 3 else 1.0)) for p in paper_jump.phases]
+    rep = verify_jump(paper_params, paper_jump.options, paper_jump.trajectory, phases)
+    assert any("dynamics" in f for f in rep.failures)
+
+
+def test_shapely_distance_matches_hand_geometry(base_params):
+    model = PlanarModel(base_params)
+    outline = BodyOutline.from_params(base_params)
+    q = model.standing_q()
+    shapes = robot_shapes(model, outline, q, 0.02)
+    # a bar right above the trunk: the trunk top is at base z + 0.05
+    top = q[1] + base_params.body.size_m[2] / 2
+    d, _, part = min_clearance(model, outline, q[None], np.zeros(1), np.array([[-0.05, 0.05, top + 0.1, top + 0.2]]),
+                               0.02)
+    assert part.startswith("trunk") and abs(d - 0.1) < 1e-9
+    assert "front_shank" in shapes and "back_foot" in shapes
+
+
+def test_impact_map_stops_the_feet(base_params):
+    model = PlanarModel(base_params)
+    q = model.standing_q()
+    qd = np.array([1.2, -1.5, 0.3, 2.0, -1.0, 1.0, 0.5])
+    qp = impact_map(model, q, qd)
+    J = np.vstack([np.asarray(model.J_front(q)), np.asarray(model.J_back(q))])
+    assert np.abs(J @ qp).max() < 1e-10
+    # energy is lost, never gained, in an inelastic impact
+    e_minus = float(model.energy(q, qd)[0])
+    e_plus = float(model.energy(q, qp)[0])
+    assert e_plus < e_minus
