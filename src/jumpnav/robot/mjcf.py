@@ -37,7 +37,7 @@ ABAD_RADIUS_M = 0.035
 
 
 def _fmt(v) -> str:
-    return " ".join(f"{float(x):.10g}" for x in np.atleast_1d(v))
+    return " ".join(repr(float(x)) for x in np.atleast_1d(v))
 
 
 def _full_inertia(six) -> str:
