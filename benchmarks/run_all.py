@@ -1,0 +1,50 @@
+"""Run every benchmark and assemble BENCHMARKS.md from benchmarks/results/*.md.
+
+    python -m benchmarks.run_all            # run all, then assemble
+    python -m benchmarks.run_all --assemble # only assemble the existing result files
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+from pathlib import Path
+
+import benchmarks
+from benchmarks.common import RESULTS
+
+ROOT = Path(__file__).resolve().parent.parent
+ORDER = ("robot_model", "jump_opt", "jump_sim", "walking", "mapping", "planning", "navigation")
+HEADER = """# Benchmarks
+
+Speed and capacity figures of jumpnav, each measured by a script in `benchmarks/` and, where a
+peer exists, given as a ratio against that peer measured in the same run (these machines are
+noisy; absolute times drift). Regenerate with `make bench` (or `python -m benchmarks.<area>`
+for one area, then `python -m benchmarks.run_all --assemble`). Benchmarks are not tests.
+
+"""
+
+
+def assemble() -> Path:
+    files = sorted(RESULTS.glob("*.md"), key=lambda p: (ORDER.index(p.stem) if p.stem in ORDER else 99, p.stem))
+    text = HEADER + "\n".join(p.read_text().strip() + "\n" for p in files)
+    out = ROOT / "BENCHMARKS.md"
+    out.write_text(text)
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--assemble", action="store_true")
+    args = ap.parse_args()
+    if not args.assemble:
+        names = [m.name for m in pkgutil.iter_modules(benchmarks.__path__) if m.name not in ("common", "run_all")]
+        for name in sorted(names, key=lambda n: ORDER.index(n) if n in ORDER else 99):
+            print(f"== benchmarks.{name}")
+            importlib.import_module(f"benchmarks.{name}").main()
+    print(f"wrote {assemble()}")
+
+
+if __name__ == "__main__":
+    main()
