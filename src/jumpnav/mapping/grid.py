@@ -1,0 +1,103 @@
+"""Regular 2D grids on the floor: world <-> cell index conversions.
+
+A :class:`GridSpec` covers the rectangle [x0, x0 + ncols*res] x [y0, y0 + nrows*res]. Cell
+(row, col) holds the points with ``col = floor((x - x0) / res)``, ``row = floor((y - y0) / res)``
+(rows along y, columns along x, like ``heights.npz`` and map_server's origin). The max edges
+belong to the last row/column, so every point of the closed rectangle has a cell.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from jumpnav.errors import ParameterError
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """A 2D grid.
+
+    Attributes:
+        origin_m: (x, y) of the lower-left corner of cell (0, 0) [m].
+        resolution_m: cell side [m] (> 0).
+        shape: (rows along y, columns along x), each >= 1.
+    """
+
+    origin_m: tuple[float, float]
+    resolution_m: float
+    shape: tuple[int, int]
+
+    def __post_init__(self):
+        if not (math.isfinite(self.resolution_m) and self.resolution_m > 0):
+            raise ParameterError(f"grid: resolution_m must be > 0, got {self.resolution_m!r}")
+        if len(self.shape) != 2 or min(self.shape) < 1:
+            raise ParameterError(f"grid: shape must be (rows >= 1, cols >= 1), got {self.shape!r}")
+        if not all(math.isfinite(v) for v in self.origin_m):
+            raise ParameterError(f"grid: origin_m must be finite, got {self.origin_m!r}")
+
+    @classmethod
+    def covering(cls, bounds_m, resolution_m: float) -> "GridSpec":
+        """The grid with its origin at (xmin, ymin) covering the bounds (xmin, ymin, xmax, ymax)."""
+        xmin, ymin, xmax, ymax = (float(v) for v in bounds_m)
+        if not (xmax > xmin and ymax > ymin):
+            raise ParameterError(f"grid: bounds must have xmax > xmin, ymax > ymin, got {list(bounds_m)}")
+        ncols = max(1, math.ceil((xmax - xmin) / resolution_m - 1e-9))
+        nrows = max(1, math.ceil((ymax - ymin) / resolution_m - 1e-9))
+        return cls((xmin, ymin), float(resolution_m), (nrows, ncols))
+
+    @property
+    def rows(self) -> int:
+        return int(self.shape[0])
+
+    @property
+    def cols(self) -> int:
+        return int(self.shape[1])
+
+    @property
+    def extent_m(self) -> tuple[float, float, float, float]:
+        """(xmin, ymin, xmax, ymax) covered by the grid."""
+        x0, y0 = self.origin_m
+        return (x0, y0, x0 + self.cols * self.resolution_m, y0 + self.rows * self.resolution_m)
+
+    def contains(self, x, y) -> np.ndarray:
+        """Whether points lie in the closed rectangle of the grid (NaN is outside)."""
+        xmin, ymin, xmax, ymax = self.extent_m
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        return (x >= xmin) & (x <= xmax) & (y >= ymin) & (y <= ymax)
+
+    def cell_of(self, x, y) -> tuple[np.ndarray, np.ndarray]:
+        """(row, col) of points; raises ParameterError if any point is outside the grid."""
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        inside = self.contains(x, y)
+        if not np.all(inside):
+            bad = np.flatnonzero(~np.atleast_1d(inside))[0]
+            bx, by = np.atleast_1d(np.broadcast_to(x, inside.shape))[bad], np.atleast_1d(np.broadcast_to(y, inside.shape))[bad]
+            raise ParameterError(f"point ({bx:g}, {by:g}) is outside the grid {list(self.extent_m)}")
+        col = np.minimum(np.floor((x - self.origin_m[0]) / self.resolution_m).astype(int), self.cols - 1)
+        row = np.minimum(np.floor((y - self.origin_m[1]) / self.resolution_m).astype(int), self.rows - 1)
+        return row, col
+
+    def center_of(self, row, col) -> tuple[np.ndarray, np.ndarray]:
+        """(x, y) of cell centres; raises ParameterError for indices outside the grid."""
+        row, col = np.asarray(row), np.asarray(col)
+        if np.any((row < 0) | (row >= self.rows) | (col < 0) | (col >= self.cols)):
+            raise ParameterError(f"cell index outside the grid of shape {self.shape}")
+        res = self.resolution_m
+        return self.origin_m[0] + (col + 0.5) * res, self.origin_m[1] + (row + 0.5) * res
+
+    def centers(self) -> tuple[np.ndarray, np.ndarray]:
+        """(X, Y) arrays of shape ``shape`` with every cell centre."""
+        res = self.resolution_m
+        xs = self.origin_m[0] + (np.arange(self.cols) + 0.5) * res
+        ys = self.origin_m[1] + (np.arange(self.rows) + 0.5) * res
+        return np.meshgrid(xs, ys)
+
+    def coarsened(self, factor: int) -> "GridSpec":
+        """The grid of factor x factor blocks (same origin; a partial last block counts)."""
+        if factor < 1:
+            raise ParameterError(f"grid: coarsening factor must be >= 1, got {factor!r}")
+        return GridSpec(self.origin_m, self.resolution_m * factor,
+                        (math.ceil(self.rows / factor), math.ceil(self.cols / factor)))
