@@ -33,6 +33,9 @@ class ScanResult:
         mapper: holds the voxel grid and builds the maps.
         n_frames: depth frames integrated; n_skipped: poses skipped inside obstacles;
         true_path, estimated_path: (K, 3) trunk x, y, yaw at each frame (simulator / tracking camera).
+        frames: with ``keep_frames``, (stamp_ns, points_cam, estimated world_from_body,
+            estimated velocity) of every frame (what :func:`write_scan_bag` records).
+        body_from_camera: the camera mount (4x4).
     """
 
     mapper: Mapper
@@ -40,6 +43,8 @@ class ScanResult:
     n_skipped: int = 0
     true_path: list = field(default_factory=list)
     estimated_path: list = field(default_factory=list)
+    frames: list = field(default_factory=list)
+    body_from_camera: np.ndarray | None = None
 
 
 def straight_path(world: World) -> np.ndarray:
@@ -53,7 +58,7 @@ def scan_world(world: World, params: RobotParams, path_xy: np.ndarray | None = N
                voxel_params: VoxelGridParams = VoxelGridParams(),
                terrain_params: TerrainParams = TerrainParams(),
                speed_m_s: float = 0.5, yaw_sweep_rad: float = 0.0, sweep_period_s: float = 4.0,
-               seed: int = 0) -> ScanResult:
+               seed: int = 0, keep_frames: bool = False) -> ScanResult:
     """Scan ``world`` along ``path_xy`` ((K, 2) polyline; default start -> goal).
 
     ``yaw_sweep_rad`` makes the head look left and right (a sinusoid of that amplitude about
@@ -78,7 +83,7 @@ def scan_world(world: World, params: RobotParams, path_xy: np.ndarray | None = N
     mapper = Mapper(world.bounds_m, voxel_params, terrain_params)
     mount = cam.mount_transform()
     solids = world.solids()
-    out = ScanResult(mapper)
+    out = ScanResult(mapper, body_from_camera=mount)
     duration = cum[-1] / speed_m_s
     n = int(math.floor(duration / camera.period_s)) + 1
     for k in range(n):
@@ -103,7 +108,10 @@ def scan_world(world: World, params: RobotParams, path_xy: np.ndarray | None = N
             continue
         est = trk.measure(model, data)
         frame = cam.capture(data)
-        mapper.integrate_camera(frame.points_cam, est.world_from_body(), mount, label=f"frame t={t:.2f}s")
+        world_from_body = est.world_from_body()
+        mapper.integrate_camera(frame.points_cam, world_from_body, mount, label=f"frame t={t:.2f}s")
+        if keep_frames:
+            out.frames.append((int(round(t * 1e9)), frame.points_cam, world_from_body, np.array(est.velocity_m_s)))
         out.n_frames += 1
         out.true_path.append((float(xy[0]), float(xy[1]), float(yaw)))
         out.estimated_path.append((est.position_m[0], est.position_m[1], est.yaw_rad))

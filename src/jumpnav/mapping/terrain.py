@@ -54,7 +54,7 @@ class TerrainParams:
     jumpable_height_m: float = 0.15
     min_room_m: float = 0.30
     tile_factor: int = 2
-    min_low_obstacle_hits: int = 10
+    min_low_obstacle_hits: int = 5
 
     def __post_init__(self):
         if not (math.isfinite(self.jumpable_height_m) and self.jumpable_height_m >= 0):
@@ -117,7 +117,8 @@ class TerrainMaps:
 
 
 def column_stacks(occupied: np.ndarray, zmin: np.ndarray, zmax: np.ndarray, min_room_m: float,
-                  floor_seen: np.ndarray | None = None):
+                  floor_seen: np.ndarray | None = None, hits: np.ndarray | None = None,
+                  min_stack_hits: int = 1):
     """Height of the ground stack and clearance above it for every column.
 
     Args:
@@ -126,6 +127,8 @@ def column_stacks(occupied: np.ndarray, zmin: np.ndarray, zmax: np.ndarray, min_
         floor_seen: (rows, cols) columns whose floor was observed: where neither the floor nor
             a grounded obstacle was seen, room under a surface is not assumed (the surface
             then counts as part of the stack, conservatively).
+        hits, min_stack_hits: (nz, rows, cols) returns per voxel; over an unseen floor, a stack
+            needs ``min_stack_hits`` returns before a gap above it is trusted as room.
     Returns:
         (height, clearance, grounded): (rows, cols) arrays; grounded says whether the column
         has an obstacle on the floor (height > 0).
@@ -135,16 +138,20 @@ def column_stacks(occupied: np.ndarray, zmin: np.ndarray, zmax: np.ndarray, min_
     top = np.zeros(shape2, dtype=np.float64)
     clearance = np.full(shape2, np.inf)
     done = np.zeros(shape2, dtype=bool)
+    stack_hits = np.zeros(shape2, dtype=np.int64)
     for k in range(occupied.shape[0]):
         active = occupied[k] & ~done
         if not active.any():
             continue
         lo = zmin[k].astype(np.float64)
-        sep = active & (seen | (top > 0)) & (lo - top >= min_room_m)
+        trusted = seen | ((top > 0) & (stack_hits >= min_stack_hits))
+        sep = active & trusted & (lo - top >= min_room_m)
         clearance[sep] = lo[sep]
         done |= sep
         grow = active & ~sep
         top[grow] = np.maximum(top[grow], zmax[k][grow])
+        if hits is not None:
+            stack_hits[grow] += hits[k][grow]
     return top, clearance, top > 0
 
 
@@ -168,8 +175,10 @@ def terrain_maps(voxels: VoxelGrid, params: TerrainParams = TerrainParams()) -> 
     zmin = voxels.zmin.reshape(voxels.shape)
     zmax = voxels.zmax.reshape(voxels.shape)
     floor_seen = voxels.observed_floor()
-    height, clearance, grounded = column_stacks(occ, zmin, zmax, params.min_room_m, floor_seen=floor_seen)
-    column_hits = voxels.hits.reshape(voxels.shape).sum(axis=0)
+    hits = voxels.hits.reshape(voxels.shape)
+    height, clearance, grounded = column_stacks(occ, zmin, zmax, params.min_room_m, floor_seen=floor_seen,
+                                                hits=hits, min_stack_hits=params.min_low_obstacle_hits)
+    column_hits = hits.sum(axis=0)
     low = grounded & (height <= params.jumpable_height_m)
     known = floor_seen | (grounded & ~(low & (column_hits < params.min_low_obstacle_hits)))
     occupancy = np.full(voxels.grid.shape, Cell.UNKNOWN, dtype=np.int8)

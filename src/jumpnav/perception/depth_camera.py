@@ -102,7 +102,7 @@ class DepthFrame:
 
     Attributes:
         time_s: simulation time of the capture [s].
-        points_cam: (N, 3) points in the camera frame [m] (valid returns only).
+        points_cam: (N, 3) float32 points in the camera frame [m] (valid returns only).
         true_world_from_camera: (4, 4) the simulator's pose of the camera (ground truth; for
             tests and diagnostics only -- the mapper uses the tracking camera's estimate).
         n_rays: rays cast; n_self: rays that passed through the robot's own geoms.
@@ -209,6 +209,6 @@ class DepthCamera:
         if p.noise_coeff_per_m > 0 and d.size:
             d = d + self.rng.normal(0.0, 1.0, d.size) * p.noise_coeff_per_m * d**2
         keep = (d >= p.range_min_m) & (d <= p.range_max_m)
-        pts = self._dirs_cam[valid][keep] * d[keep, None]
+        pts = (self._dirs_cam[valid][keep] * d[keep, None]).astype(np.float32)
         return DepthFrame(time_s=float(data.time), points_cam=pts, true_world_from_camera=T, n_rays=n,
                           n_self=int(self_hits.size))

@@ -1,0 +1,139 @@
+"""``jumpnav map``: build the occupancy / 2.5D / clearance maps by scanning a world or from a bag.
+
+Outputs in ``--out DIR``: ``map.pgm`` + ``map.yaml`` (ROS map_server), ``heights.npz``
+(``height``, ``clearance``, ``resolution``, ``origin``) and ``maps.png`` (a Fig. 5-like figure).
+Files are written only once the maps are built, so a failed run leaves none behind.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+from jumpnav.cli.common import add_json_arg, emit_json, finite_float, finite_nonneg, finite_pos, info, robot_params
+from jumpnav.errors import ParameterError
+
+
+def _rays(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 64x48, got {text!r}") from None
+    if w < 2 or h < 2:
+        raise argparse.ArgumentTypeError(f"need at least 2x2 rays, got {text!r}")
+    return w, h
+
+
+def _terrain_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--jumpable-height", type=finite_nonneg, default=0.15, metavar="M",
+                   help="obstacles higher than this are untraversable [m] (default 0.15; the paper's robot: 0.13)")
+    p.add_argument("--min-room", type=finite_pos, default=0.30, metavar="M",
+                   help="a gap this high under a surface makes it overhead, not an obstacle [m] (default 0.30)")
+    p.add_argument("--out", required=True, type=Path, metavar="DIR")
+    add_json_arg(p)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("map", help="build maps: scan a world (simulated sensors) or read a ROS bag")
+    msub = p.add_subparsers(dest="map_cmd", required=True)
+    s = msub.add_parser("scan", help="move the sensor head from start to goal in a world and map it")
+    s.add_argument("world", type=Path, metavar="W.yaml")
+    _terrain_args(s)
+    s.add_argument("--perfect-sensing", action="store_true", help="no depth noise, no tracking noise or drift")
+    s.add_argument("--rays", type=_rays, default=(64, 48), metavar="WxH", help="depth rays (default 64x48)")
+    s.add_argument("--rate", type=finite_pos, default=15.0, metavar="HZ", help="depth frame rate (default 15)")
+    s.add_argument("--speed", type=finite_pos, default=0.5, metavar="M/S", help="head speed along the line (default 0.5)")
+    s.add_argument("--tilt", type=finite_float, default=15.0, metavar="DEG", help="camera tilt down (default 15)")
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--bag", type=Path, metavar="PATH", help="also record the scan as a bag (.bag: ROS 1, else a ROS 2 directory)")
+    s.set_defaults(func=_scan)
+    b = msub.add_parser("from-bag", help="maps from a ROS 1/2 bag (PointCloud2 + Odometry)")
+    b.add_argument("bag", type=Path, metavar="BAG")
+    b.add_argument("--cloud-topic", required=True, metavar="T")
+    b.add_argument("--odom-topic", required=True, metavar="T")
+    _terrain_args(b)
+    b.add_argument("--bounds", type=finite_float, nargs=4, metavar=("XMIN", "YMIN", "XMAX", "YMAX"),
+                   help="map extent in the odometry frame (default: the odometry's extent + 4 m)")
+    b.add_argument("--floor-z", type=finite_float, default=0.0, metavar="M",
+                   help="height of the floor in the odometry frame [m] (default 0)")
+    b.set_defaults(func=_from_bag)
+
+
+def _terrain(args):
+    from jumpnav.mapping import TerrainParams
+
+    return TerrainParams(jumpable_height_m=args.jumpable_height, min_room_m=args.min_room)
+
+
+def _write(args, maps, world=None, path_xy=None, title="", extra=None) -> dict:
+    from jumpnav.mapping.figure import save_maps_figure
+    from jumpnav.mapping.ros_map import write_map_files
+
+    files = write_map_files(maps, args.out)
+    files["figure"] = save_maps_figure(maps, args.out / "maps.png", world=world, path_xy=path_xy, title=title)
+    known = maps.known()
+    summary = {"out": str(args.out), "files": {k: str(v) for k, v in files.items()},
+               "cells": int(known.size), "known_cells": int(known.sum()), "occupied_cells": int(maps.occupied().sum()),
+               "free_cells": int(maps.free().sum())}
+    summary.update(extra or {})
+    return summary
+
+
+def _report(args, summary, log) -> None:
+    for line in log[:5]:
+        info(f"jumpnav: warning: {line}")
+    if len(log) > 5:
+        info(f"jumpnav: warning: ... and {len(log) - 5} more")
+    if args.json:
+        emit_json(summary)
+    else:
+        print(f"wrote {', '.join(Path(v).name for v in summary['files'].values())} to {summary['out']}: "
+              f"{summary['known_cells']}/{summary['cells']} cells observed, {summary['occupied_cells']} occupied")
+
+
+def _scan(args) -> int:
+    from jumpnav.mapping.scan import scan_world
+    from jumpnav.mapping.rosbag_io import write_scan_bag
+    from jumpnav.perception import DepthCameraParams, TrackingCameraParams
+    from jumpnav.world import load_world
+
+    world = load_world(args.world)
+    terrain = _terrain(args)
+    cam = DepthCameraParams(width_px=args.rays[0], height_px=args.rays[1], rate_hz=args.rate,
+                            tilt_down_rad=math.radians(args.tilt),
+                            noise_coeff_per_m=0.0 if args.perfect_sensing else DepthCameraParams().noise_coeff_per_m)
+    trk = TrackingCameraParams.perfect() if args.perfect_sensing else TrackingCameraParams()
+    if args.bag is not None and args.bag.exists():
+        raise ParameterError(f"bag {args.bag} exists already; not overwriting")
+    res = scan_world(world, robot_params(args), camera=cam, tracking=trk, terrain_params=terrain,
+                     speed_m_s=args.speed, seed=args.seed, keep_frames=args.bag is not None)
+    if res.n_frames == 0:
+        raise ParameterError(f"{args.world}: no depth frame could be taken along the path from start to goal")
+    maps = res.mapper.maps()
+    extra = {"world": str(args.world), "frames": res.n_frames, "skipped_inside_obstacles": res.n_skipped,
+             **res.mapper.summary()}
+    summary = _write(args, maps, world=world, path_xy=[p[:2] for p in res.true_path],
+                     title=f"{world.name}: scanned start -> goal ({res.n_frames} frames)", extra=extra)
+    if args.bag is not None:
+        write_scan_bag(args.bag, res.frames, ros1=args.bag.suffix == ".bag", body_from_camera=res.body_from_camera)
+        summary["files"]["bag"] = str(args.bag)
+    _report(args, summary, [])
+    return 0
+
+
+def _from_bag(args) -> int:
+    from jumpnav.mapping.rosbag_io import map_from_bag
+
+    res = map_from_bag(args.bag, args.cloud_topic, args.odom_topic, bounds_m=args.bounds, floor_z_m=args.floor_z,
+                       terrain_params=_terrain(args))
+    used = res.n_clouds - res.n_skipped
+    if used == 0:
+        raise ParameterError(f"bag {args.bag}: none of the {res.n_clouds} clouds on {args.cloud_topic} could be "
+                             f"used ({res.messages[0] if res.messages else 'no clouds'})")
+    maps = res.mapper.maps()
+    extra = {"bag": str(args.bag), "clouds": res.n_clouds, "clouds_skipped": res.n_skipped, **res.mapper.summary()}
+    summary = _write(args, maps, path_xy=res.track.positions[:, :2], title=f"{args.bag.name}: {used} clouds", extra=extra)
+    _report(args, summary, res.messages)
+    return 0

@@ -1,0 +1,337 @@
+"""Point clouds and odometry from ROS 1 and ROS 2 bags (``rosbags``), into the mapper.
+
+Reading (:func:`map_from_bag`): ``sensor_msgs/PointCloud2`` on the cloud topic and
+``nav_msgs/Odometry`` on the odometry topic. Each cloud is put into the map (the odometry's
+frame) with the odometry pose at the cloud's stamp, interpolated (linear position, slerp
+orientation), composed with the transform from the odometry's child frame to the cloud's
+frame found in ``/tf_static``. A cloud whose frame is the odometry's own frame is already in
+the map frame. ``floor_z_m`` is the floor's height in the odometry frame.
+
+Writing (:func:`write_scan_bag`): a simulated scan as a bag of the same kind (camera-frame
+clouds, odometry of the trunk, the camera mount in /tf_static), for replaying and tests.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+from jumpnav.errors import ParameterError
+from jumpnav.mapping.mapper import Mapper
+from jumpnav.mapping.terrain import TerrainParams
+from jumpnav.mapping.voxel_grid import VoxelGridParams
+
+POINTFIELD_DTYPES = {1: "i1", 2: "u1", 3: "i2", 4: "u2", 5: "i4", 6: "u4", 7: "f4", 8: "f8"}
+CLOUD_TYPE = "sensor_msgs/msg/PointCloud2"
+ODOM_TYPE = "nav_msgs/msg/Odometry"
+TF_TYPE = "tf2_msgs/msg/TFMessage"
+
+
+def _typestore(ros1: bool):
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    ts = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
+    if TF_TYPE not in ts.types:  # the noetic store lacks tf2_msgs
+        ts.register(get_types_from_msg("geometry_msgs/TransformStamped[] transforms", TF_TYPE))
+    return ts
+
+
+def cloud_points(msg) -> np.ndarray:
+    """(N, 3) float points of a PointCloud2 (any layout with float x, y, z fields)."""
+    fields = {f.name: f for f in msg.fields}
+    missing = [k for k in "xyz" if k not in fields]
+    if missing:
+        raise ParameterError(f"PointCloud2 has no field(s) {missing}; fields are {sorted(fields)}")
+    n = int(msg.width) * int(msg.height)
+    data = np.asarray(msg.data, dtype=np.uint8)
+    if n == 0:
+        return np.zeros((0, 3), dtype=np.float32)
+    step = int(msg.point_step)
+    if data.size < n * step:
+        raise ParameterError(f"PointCloud2 data has {data.size} bytes, expected {n * step}")
+    endian = ">" if msg.is_bigendian else "<"
+    cols = []
+    for k in "xyz":
+        f = fields[k]
+        if f.datatype not in (7, 8):
+            raise ParameterError(f"PointCloud2 field {k} has datatype {f.datatype}; expected FLOAT32 (7) or FLOAT64 (8)")
+        dt = np.dtype(endian + POINTFIELD_DTYPES[f.datatype])
+        if msg.height > 1 and int(msg.row_step) != int(msg.width) * step:
+            rows = data[: int(msg.height) * int(msg.row_step)].reshape(int(msg.height), int(msg.row_step))
+            buf = rows[:, : int(msg.width) * step].reshape(-1)
+        else:
+            buf = data[: n * step]
+        col = np.ndarray(shape=(n,), dtype=dt, buffer=buf, offset=int(f.offset), strides=(step,))
+        cols.append(col.astype(np.float32 if f.datatype == 7 else np.float64))
+    return np.stack(cols, axis=1)
+
+
+def make_cloud(typestore, points: np.ndarray, stamp_ns: int, frame_id: str, ros1: bool):
+    """A PointCloud2 message (float32 x, y, z) of the points."""
+    T = typestore.types
+    pts = np.ascontiguousarray(points, dtype="<f4")
+    fields = [T["sensor_msgs/msg/PointField"](name=k, offset=4 * i, datatype=7, count=1) for i, k in enumerate("xyz")]
+    return T[CLOUD_TYPE](header=_header(typestore, stamp_ns, frame_id, ros1), height=1, width=len(pts), fields=fields,
+                         is_bigendian=False, point_step=12, row_step=12 * len(pts),
+                         data=pts.view(np.uint8).reshape(-1), is_dense=True)
+
+
+def _header(typestore, stamp_ns: int, frame_id: str, ros1: bool):
+    T = typestore.types
+    stamp = T["builtin_interfaces/msg/Time"](sec=int(stamp_ns // 1_000_000_000), nanosec=int(stamp_ns % 1_000_000_000))
+    if ros1:
+        return T["std_msgs/msg/Header"](seq=0, stamp=stamp, frame_id=frame_id)
+    return T["std_msgs/msg/Header"](stamp=stamp, frame_id=frame_id)
+
+
+def _stamp_ns(header) -> int:
+    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+
+
+def _matrix(translation, quat_xyzw) -> np.ndarray:
+    T = np.eye(4)
+    q = np.asarray(quat_xyzw, dtype=float)
+    if np.all(np.isfinite(q)) and np.linalg.norm(q) > 0:
+        T[:3, :3] = Rotation.from_quat(q).as_matrix()
+    else:
+        T[:3, :3] = np.nan
+    T[:3, 3] = translation
+    return T
+
+
+@dataclass
+class OdometryTrack:
+    """Odometry poses (sorted by stamp) with interpolation."""
+
+    frame_id: str
+    child_frame_id: str
+    stamps_ns: np.ndarray
+    positions: np.ndarray
+    quats_xyzw: np.ndarray
+
+    def pose_at(self, stamp_ns: int, max_extrapolation_ns: int = 50_000_000) -> np.ndarray | None:
+        """(4, 4) map <- child pose at ``stamp_ns`` (NaN where the odometry was not finite), or
+        None when the stamp is outside the track by more than ``max_extrapolation_ns``."""
+        t = self.stamps_ns
+        if stamp_ns < t[0] - max_extrapolation_ns or stamp_ns > t[-1] + max_extrapolation_ns:
+            return None
+        if len(t) == 1 or stamp_ns <= t[0]:
+            return _matrix(self.positions[0], self.quats_xyzw[0])
+        if stamp_ns >= t[-1]:
+            return _matrix(self.positions[-1], self.quats_xyzw[-1])
+        i = int(np.searchsorted(t, stamp_ns, side="right")) - 1
+        a = (stamp_ns - t[i]) / float(t[i + 1] - t[i])
+        pos = (1 - a) * self.positions[i] + a * self.positions[i + 1]
+        q = self.quats_xyzw[i:i + 2]
+        if not (np.all(np.isfinite(q)) and np.all(np.linalg.norm(q, axis=1) > 0)):
+            return _matrix(pos, [np.nan] * 4)
+        rot = Slerp([0.0, 1.0], Rotation.from_quat(q))(a)
+        T = np.eye(4)
+        T[:3, :3] = rot.as_matrix()
+        T[:3, 3] = pos
+        return T
+
+
+def _static_tree(msgs) -> dict[str, tuple[str, np.ndarray]]:
+    tree: dict[str, tuple[str, np.ndarray]] = {}
+    for m in msgs:
+        for tf in m.transforms:
+            tr, rq = tf.transform.translation, tf.transform.rotation
+            tree[tf.child_frame_id.lstrip("/")] = (tf.header.frame_id.lstrip("/"),
+                                                   _matrix([tr.x, tr.y, tr.z], [rq.x, rq.y, rq.z, rq.w]))
+    return tree
+
+
+def _root_from(tree, frame: str) -> tuple[str, np.ndarray]:
+    T = np.eye(4)
+    seen = set()
+    while frame in tree and frame not in seen:
+        seen.add(frame)
+        parent, P = tree[frame]
+        T = P @ T
+        frame = parent
+    return frame, T
+
+
+def static_transform(tree, parent: str, child: str) -> np.ndarray | None:
+    """(4, 4) parent <- child from the /tf_static tree, or None if they are not connected."""
+    if parent == child:
+        return np.eye(4)
+    rp, Tp = _root_from(tree, parent)
+    rc, Tc = _root_from(tree, child)
+    if rp != rc:
+        return None
+    return np.linalg.inv(Tp) @ Tc
+
+
+@dataclass
+class BagMapResult:
+    mapper: Mapper
+    n_clouds: int
+    n_skipped: int
+    messages: list[str]
+    track: OdometryTrack
+
+
+def map_from_bag(bag: str | Path, cloud_topic: str, odom_topic: str, bounds_m=None, margin_m: float = 4.0,
+                 floor_z_m: float = 0.0, voxel_params: VoxelGridParams = VoxelGridParams(),
+                 terrain_params: TerrainParams = TerrainParams()) -> BagMapResult:
+    """Build the maps from a ROS 1 (``.bag``) or ROS 2 (directory) bag.
+
+    ``bounds_m`` (xmin, ymin, xmax, ymax) in the odometry frame; by default the odometry's
+    extent grown by ``margin_m``.
+    """
+    from rosbags.highlevel import AnyReader
+
+    bag = Path(bag)
+    if not bag.exists():
+        raise ParameterError(f"bag not found: {bag}")
+    try:
+        reader = AnyReader([bag], default_typestore=_typestore(False))
+        reader.open()
+    except Exception as e:  # rosbags raises its own error types for unreadable bags
+        raise ParameterError(f"cannot read bag {bag}: {e}") from None
+    try:
+        topics = {c.topic: c.msgtype for c in reader.connections}
+        for what, topic, msgtype in (("cloud", cloud_topic, CLOUD_TYPE), ("odometry", odom_topic, ODOM_TYPE)):
+            if topic not in topics:
+                raise ParameterError(f"bag {bag} has no {what} topic {topic!r}; topics are "
+                                     f"{', '.join(f'{t} ({m})' for t, m in sorted(topics.items())) or 'none'}")
+            if topics[topic] != msgtype:
+                raise ParameterError(f"bag {bag}: topic {topic!r} is {topics[topic]}, expected {msgtype}")
+        track = _read_odometry(reader, odom_topic, bag)
+        tf_conns = [c for c in reader.connections if c.topic == "/tf_static" and c.msgtype == TF_TYPE]
+        tree = _static_tree(reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections=tf_conns))
+        if bounds_m is None:
+            p = track.positions[np.all(np.isfinite(track.positions), axis=1)]
+            if len(p) == 0:
+                raise ParameterError(f"bag {bag}: no finite odometry pose on {odom_topic}")
+            lo, hi = p[:, :2].min(axis=0) - margin_m, p[:, :2].max(axis=0) + margin_m
+            bounds_m = (lo[0], lo[1], hi[0], hi[1])
+        mapper = Mapper(bounds_m, voxel_params, terrain_params)
+        floor = np.eye(4)
+        floor[2, 3] = -floor_z_m
+        messages: list[str] = []
+        n_clouds = n_skipped = 0
+        mounts: dict[str, np.ndarray | None] = {}
+        conns = [c for c in reader.connections if c.topic == cloud_topic]
+        for c, _, raw in reader.messages(connections=conns):
+            msg = reader.deserialize(raw, c.msgtype)
+            stamp = _stamp_ns(msg.header)
+            frame = msg.header.frame_id.lstrip("/")
+            label = f"cloud at {stamp / 1e9:.3f} s"
+            n_clouds += 1
+            try:
+                pts = cloud_points(msg)
+            except ParameterError as e:
+                messages.append(f"{label}: skipped: {e}")
+                n_skipped += 1
+                continue
+            pose = track.pose_at(stamp)
+            if pose is None:
+                messages.append(f"{label}: skipped: no odometry at this stamp "
+                                f"(odometry covers {track.stamps_ns[0] / 1e9:.3f}..{track.stamps_ns[-1] / 1e9:.3f} s)")
+                n_skipped += 1
+                continue
+            if frame == track.frame_id:
+                stats = mapper.integrate((pts.astype(np.float64) - [0.0, 0.0, floor_z_m]) if floor_z_m else pts,
+                                         None, label=label, sensor_origin_m=(floor @ pose)[:3, 3])
+            else:
+                if frame not in mounts:
+                    mounts[frame] = static_transform(tree, track.child_frame_id, frame)
+                mount = mounts[frame]
+                if mount is None:
+                    messages.append(f"{label}: skipped: no transform from {track.child_frame_id!r} to the cloud "
+                                    f"frame {frame!r} in /tf_static")
+                    n_skipped += 1
+                    continue
+                stats = mapper.integrate(pts, floor @ pose @ mount, label=label)
+            if stats.rejected:
+                n_skipped += 1
+        messages.extend(mapper.log)
+        return BagMapResult(mapper, n_clouds, n_skipped, messages, track)
+    finally:
+        reader.close()
+
+
+def _read_odometry(reader, topic: str, bag: Path) -> OdometryTrack:
+    conns = [c for c in reader.connections if c.topic == topic]
+    stamps, pos, quat = [], [], []
+    frame = child = None
+    for c, _, raw in reader.messages(connections=conns):
+        m = reader.deserialize(raw, c.msgtype)
+        frame = frame or m.header.frame_id.lstrip("/")
+        child = child or m.child_frame_id.lstrip("/")
+        p, q = m.pose.pose.position, m.pose.pose.orientation
+        stamps.append(_stamp_ns(m.header))
+        pos.append([p.x, p.y, p.z])
+        quat.append([q.x, q.y, q.z, q.w])
+    if not stamps:
+        raise ParameterError(f"bag {bag}: no messages on the odometry topic {topic!r}")
+    order = np.argsort(np.array(stamps), kind="stable")
+    return OdometryTrack(frame, child, np.array(stamps, dtype=np.int64)[order], np.array(pos, dtype=float)[order],
+                         np.array(quat, dtype=float)[order])
+
+
+def write_scan_bag(path: str | Path, frames, ros1: bool = False, cloud_topic: str = "/camera/depth/points",
+                   odom_topic: str = "/odom", odom_frame: str = "odom", base_frame: str = "base_link",
+                   camera_frame: str = "camera_link", body_from_camera: np.ndarray | None = None) -> Path:
+    """Write a bag from ``frames``: an iterable of (stamp_ns, points_cam (N, 3), world_from_body 4x4,
+    velocity (3,) or None). ROS 1 writes ``path`` (a .bag file), ROS 2 a bag directory."""
+    from rosbags.rosbag1 import Writer as Writer1
+    from rosbags.rosbag2 import Writer as Writer2
+
+    path = Path(path)
+    ts = _typestore(ros1)
+    T = ts.types
+    ser = ts.serialize_ros1 if ros1 else ts.serialize_cdr
+    writer = Writer1(path) if ros1 else Writer2(path, version=9)
+    writer.open()
+    try:
+        c_cloud = writer.add_connection(cloud_topic, CLOUD_TYPE, typestore=ts)
+        c_odom = writer.add_connection(odom_topic, ODOM_TYPE, typestore=ts)
+        c_tf = writer.add_connection("/tf_static", TF_TYPE, typestore=ts)
+        first = True
+        for stamp, pts, pose, vel in frames:
+            stamp = int(stamp)
+            if first and body_from_camera is not None:
+                q = Rotation.from_matrix(body_from_camera[:3, :3]).as_quat()
+                t = body_from_camera[:3, 3]
+                tf = T["geometry_msgs/msg/TransformStamped"](
+                    header=_header(ts, stamp, base_frame, ros1), child_frame_id=camera_frame,
+                    transform=T["geometry_msgs/msg/Transform"](
+                        translation=T["geometry_msgs/msg/Vector3"](x=t[0], y=t[1], z=t[2]),
+                        rotation=T["geometry_msgs/msg/Quaternion"](x=q[0], y=q[1], z=q[2], w=q[3])))
+                writer.write(c_tf, stamp, ser(T[TF_TYPE](transforms=[tf]), TF_TYPE))
+            first = False
+            writer.write(c_odom, stamp, ser(_odometry(ts, stamp, pose, vel, odom_frame, base_frame, ros1), ODOM_TYPE))
+            writer.write(c_cloud, stamp, ser(make_cloud(ts, pts, stamp, camera_frame, ros1), CLOUD_TYPE))
+    finally:
+        writer.close()
+    return path
+
+
+def _odometry(ts, stamp_ns, pose, vel, frame, child, ros1):
+    T = ts.types
+    pose = np.asarray(pose, dtype=float)
+    if np.all(np.isfinite(pose[:3, :3])):
+        q = Rotation.from_matrix(pose[:3, :3]).as_quat()
+    else:
+        q = np.full(4, np.nan)
+    p = pose[:3, 3]
+    v = np.zeros(3) if vel is None else np.asarray(vel, dtype=float)
+    cov = np.zeros(36)
+    return T[ODOM_TYPE](
+        header=_header(ts, stamp_ns, frame, ros1), child_frame_id=child,
+        pose=T["geometry_msgs/msg/PoseWithCovariance"](
+            pose=T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x=p[0], y=p[1], z=p[2]),
+                                             orientation=T["geometry_msgs/msg/Quaternion"](x=q[0], y=q[1], z=q[2], w=q[3])),
+            covariance=cov),
+        twist=T["geometry_msgs/msg/TwistWithCovariance"](
+            twist=T["geometry_msgs/msg/Twist"](linear=T["geometry_msgs/msg/Vector3"](x=v[0], y=v[1], z=v[2]),
+                                               angular=T["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0)),
+            covariance=cov))
