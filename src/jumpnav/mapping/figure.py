@@ -44,15 +44,13 @@ def save_maps_figure(maps: TerrainMaps, path: str | Path, world=None, path_xy=No
     textent = (text[0], text[2], text[1], text[3])
     hmax = float(np.nanmax(maps.height)) if np.isfinite(maps.height).any() else 1.0
     hm = np.ma.masked_invalid(maps.height)
-    cm_h = plt.get_cmap("Greys").copy()
-    cm_h.set_bad("#dfe6f0")
+    cm_h = plt.get_cmap("Greys").with_extremes(bad="#dfe6f0")
     im = axes[1].imshow(hm, origin="lower", extent=textent, cmap=cm_h, vmin=0, vmax=max(hmax, 0.2), interpolation="nearest")
     fig.colorbar(im, ax=axes[1], shrink=0.8, label="z_obs [m]")
     axes[1].set_title(f"2.5D obstacle height ({maps.tiles.resolution_m:.1f} m tiles)")
     c = maps.clearance.copy()
     none = np.isinf(c)
-    cm_c = plt.get_cmap("viridis").copy()
-    cm_c.set_bad("#dfe6f0")
+    cm_c = plt.get_cmap("viridis").with_extremes(bad="#dfe6f0")
     cmask = np.ma.masked_invalid(np.where(none, np.nan, c))
     axes[2].imshow(np.ma.masked_where(~none, np.ones_like(c)), origin="lower", extent=textent,
                    cmap=ListedColormap(["#fbfbfb"]), interpolation="nearest")

@@ -124,6 +124,8 @@ class OdometryTrack:
         if stamp_ns >= t[-1]:
             return _matrix(self.positions[-1], self.quats_xyzw[-1])
         i = int(np.searchsorted(t, stamp_ns, side="right")) - 1
+        if stamp_ns == t[i]:
+            return _matrix(self.positions[i], self.quats_xyzw[i])
         a = (stamp_ns - t[i]) / float(t[i + 1] - t[i])
         pos = (1 - a) * self.positions[i] + a * self.positions[i + 1]
         q = self.quats_xyzw[i:i + 2]
@@ -205,7 +207,9 @@ def map_from_bag(bag: str | Path, cloud_topic: str, odom_topic: str, bounds_m=No
                 raise ParameterError(f"bag {bag}: topic {topic!r} is {topics[topic]}, expected {msgtype}")
         track = _read_odometry(reader, odom_topic, bag)
         tf_conns = [c for c in reader.connections if c.topic == "/tf_static" and c.msgtype == TF_TYPE]
-        tree = _static_tree(reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections=tf_conns))
+        # (rosbags reads every topic when given no connections, hence the guard)
+        tree = _static_tree(reader.deserialize(raw, c.msgtype)
+                            for c, _, raw in reader.messages(connections=tf_conns)) if tf_conns else {}
         if bounds_m is None:
             p = track.positions[np.all(np.isfinite(track.positions), axis=1)]
             if len(p) == 0:
