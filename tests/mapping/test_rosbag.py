@@ -77,7 +77,7 @@ def test_odometry_is_interpolated_at_the_cloud_stamp(tmp_path):
     r, c = np.argwhere(occ > 0)[0]
     x, y = out.mapper.grid.center_of(r, c)
     assert abs(x - want[0]) <= 0.05 + 1e-9 and abs(y - want[1]) <= 0.05 + 1e-9
-    assert out.mapper.maps().cell_height[r, c] == pytest.approx(0.2, abs=1e-5)
+    assert out.mapper.maps().cell_height[r, c] == pytest.approx(0.2, abs=0.011)
 
 
 def test_cloud_in_the_odometry_frame_needs_no_transform(tmp_path):
@@ -94,7 +94,7 @@ def test_cloud_in_the_odometry_frame_needs_no_transform(tmp_path):
         wr.write(c_cloud, 0, ts.serialize_ros1(rb.make_cloud(ts, pts, 0, "odom", True), rb.CLOUD_TYPE))
     out = map_from_bag(path, CLOUD, ODOM, bounds_m=(0, 0, 4, 3))
     r, c = out.mapper.grid.cell_of(2.05, 1.05)
-    assert out.mapper.maps().cell_height[r, c] == pytest.approx(0.4, abs=1e-6)
+    assert out.mapper.maps().cell_height[r, c] == pytest.approx(0.4, abs=0.011)
 
 
 def test_bad_bags(tmp_path, scan):

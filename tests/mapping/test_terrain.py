@@ -1,4 +1,7 @@
-"""Occupancy, height and clearance from hand-made voxel columns; the 2.5D tiles."""
+"""Occupancy, height and clearance from hand-made voxel columns; the 2.5D tiles.
+
+The voxel grid keeps z to 1 cm, rounded outwards, hence the 0.011 m tolerances.
+"""
 
 from __future__ import annotations
 
@@ -50,15 +53,15 @@ def test_floor_box_table_window_and_unknown():
     occ, h, c = get(0.05, 0.05)
     assert occ == Cell.FREE and h == 0.0 and np.isinf(c)
     occ, h, c = get(0.25, 0.05)
-    assert occ == Cell.OCCUPIED and h == pytest.approx(0.40, abs=1e-6) and np.isinf(c)
+    assert occ == Cell.OCCUPIED and h == pytest.approx(0.40, abs=0.011) and np.isinf(c)
     occ, h, _ = get(0.45, 0.05)
-    assert occ == Cell.FREE and h == pytest.approx(0.12, abs=1e-6)
+    assert occ == Cell.FREE and h == pytest.approx(0.12, abs=0.011)
     occ, h, c = get(0.65, 0.05)
-    assert occ == Cell.FREE and h == 0.0 and c == pytest.approx(0.80, abs=1e-6)
+    assert occ == Cell.FREE and h == 0.0 and c == pytest.approx(0.80, abs=0.011)
     occ, h, c = get(0.85, 0.05)
-    assert occ == Cell.FREE and h == pytest.approx(0.13, abs=1e-6) and c == pytest.approx(0.60, abs=1e-6)
+    assert occ == Cell.FREE and h == pytest.approx(0.13, abs=0.011) and c == pytest.approx(0.60, abs=0.011)
     occ, h, c = get(0.05, 0.25)
-    assert occ == Cell.OCCUPIED and h == pytest.approx(0.70, abs=1e-6) and np.isinf(c)
+    assert occ == Cell.OCCUPIED and h == pytest.approx(0.70, abs=0.011) and np.isinf(c)
     occ, h, c = get(0.95, 0.95)
     assert occ == Cell.UNKNOWN and np.isnan(h) and np.isnan(c)
 
@@ -71,15 +74,15 @@ def test_jumpable_height_and_room_are_parameters():
     assert low.occupancy[cell(low, 0.25, 0.05)] == Cell.OCCUPIED
     assert high.occupancy[cell(high, 0.25, 0.05)] == Cell.FREE
     # 0.37 m of room: an opening for min_room 0.30, part of the obstacle for min_room 0.40
-    assert low.cell_clearance[cell(low, 0.65, 0.05)] == pytest.approx(0.50, abs=1e-6)
-    assert high.cell_height[cell(high, 0.65, 0.05)] == pytest.approx(0.60, abs=1e-6)
+    assert low.cell_clearance[cell(low, 0.65, 0.05)] == pytest.approx(0.50, abs=0.011)
+    assert high.cell_height[cell(high, 0.65, 0.05)] == pytest.approx(0.60, abs=0.011)
     assert high.occupancy[cell(high, 0.65, 0.05)] == Cell.OCCUPIED
 
 
 def test_a_surface_over_unseen_floor_is_not_taken_as_room():
     m = maps_of(column(0.45, 0.45, 0.80, 0.85, floor=False))
     r, c = cell(m, 0.45, 0.45)
-    assert m.occupancy[r, c] == Cell.OCCUPIED and m.cell_height[r, c] == pytest.approx(0.85, abs=1e-6)
+    assert m.occupancy[r, c] == Cell.OCCUPIED and m.cell_height[r, c] == pytest.approx(0.85, abs=0.011)
 
 
 def test_tiles_take_the_max_height_and_min_clearance():
@@ -87,12 +90,12 @@ def test_tiles_take_the_max_height_and_min_clearance():
                 column(0.35, 0.05, 0.06, 0.13), column(0.35, 0.05, 0.55, 0.6, floor=False),
                 column(0.25, 0.15, 0.06, 0.10), column(0.25, 0.15, 0.70, 0.8, floor=False))
     assert m.tiles.resolution_m == pytest.approx(0.2) and m.height.shape == (5, 5)
-    assert m.height[0, 0] == pytest.approx(0.30, abs=1e-6) and np.isinf(m.clearance[0, 0])
-    assert m.height[0, 1] == pytest.approx(0.13, abs=1e-6) and m.clearance[0, 1] == pytest.approx(0.55, abs=1e-6)
+    assert m.height[0, 0] == pytest.approx(0.30, abs=0.011) and np.isinf(m.clearance[0, 0])
+    assert m.height[0, 1] == pytest.approx(0.13, abs=0.011) and m.clearance[0, 1] == pytest.approx(0.55, abs=0.011)
     assert np.isnan(m.height[4, 4]) and np.isnan(m.clearance[4, 4])
-    assert m.height_at(0.3, 0.1) == pytest.approx(0.13, abs=1e-6)
+    assert m.height_at(0.3, 0.1) == pytest.approx(0.13, abs=0.011)
     h, c = m.opening_near(0.3, 0.1, radius_m=0.1)
-    assert h == pytest.approx(0.13, abs=1e-6) and c == pytest.approx(0.55, abs=1e-6)
+    assert h == pytest.approx(0.13, abs=0.011) and c == pytest.approx(0.55, abs=0.011)
 
 
 @settings(max_examples=60, deadline=None)

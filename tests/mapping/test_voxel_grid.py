@@ -69,8 +69,11 @@ def test_matches_the_reference_on_random_clouds(seed, n):
     ref = reference(pts)
     got = as_dicts(vg)
     assert got[0] == ref[0] and got[3] == ref[3]
+    q = VoxelGridParams().z_quantum_m
     for k in ref[1]:
-        assert got[1][k] == pytest.approx(ref[1][k], abs=1e-6) and got[2][k] == pytest.approx(ref[2][k], abs=1e-6)
+        # z range rounded outwards to the 1 cm histogram bins
+        assert ref[1][k] - q - 1e-6 <= got[1][k] <= ref[1][k] + 1e-6
+        assert ref[2][k] - 1e-6 <= got[2][k] <= ref[2][k] + q + 1e-6
     assert stats.n_floor == sum(ref[3].values()) and stats.n_obstacle == sum(ref[0].values())
     assert stats.n_floor + stats.n_obstacle + stats.n_outside + stats.n_nonfinite == n
 
@@ -88,12 +91,14 @@ def test_sensor_frame_update_equals_map_frame_update():
     a, b = VoxelGrid.covering(BOUNDS), VoxelGrid.covering(BOUNDS)
     a.integrate(pts_w)
     b.integrate(pts_s, T)
-    far = np.linalg.norm(pts_s, axis=1) > VoxelGridParams().floor_max_range_m
+    # (the range limit uses the horizontal distance for floor returns, z ~ 0)
+    d2 = np.sum((pts_w[:, :2] - T[:2, 3]) ** 2, axis=1) + T[2, 3] ** 2
+    far = d2 > VoxelGridParams().floor_max_range_m ** 2
     on_edge = np.abs(pts_w * 10 - np.round(pts_w * 10)).min(axis=1) < 1e-9
     assert not on_edge.any()
     # the sensor-frame update drops far floor returns (range limit); everything else agrees
     assert np.array_equal(a.hits, b.hits)
-    np.testing.assert_allclose(a.zmax[a.hits > 0], b.zmax[b.hits > 0], atol=1e-5)
+    np.testing.assert_allclose(a.zmax[a.hits > 0], b.zmax[b.hits > 0], atol=0.0101)
     floor = np.abs(pts_w[:, 2]) <= VoxelGridParams().floor_tol_m
     c = VoxelGrid.covering(BOUNDS)
     c.integrate(pts_w[~(floor & far)])

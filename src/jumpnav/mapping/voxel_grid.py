@@ -1,9 +1,12 @@
 """A voxel grid at 0.1 m, updated incrementally with point clouds in the map frame.
 
-Each voxel keeps the number of points that fell into it and the lowest and highest z among
-them (so heights are not quantized to the voxel size). Points within ``floor_tol_m`` of
-z = 0 are floor returns: they mark their column as observed free floor and do not enter the
-voxels. Everything is vectorized numpy (``np.bincount``, ``np.minimum.at``/``np.maximum.at``).
+Each voxel keeps a histogram of the z of the points that fell into it, in ``z_quantum_m``
+(1 cm) bins, from which its hit count and the lowest and highest z among its points follow
+(so heights are not quantized to the 0.1 m voxel, only to 1 cm, rounded outwards: zmin down,
+zmax up). Points within ``floor_tol_m`` of z = 0 are floor returns: they mark their column as
+observed floor and do not enter the voxels. Everything is whole-array numpy: one
+``np.bincount`` per update (``np.add.at`` for small clouds), points that belong to no voxel
+sent to a dump slot instead of being gathered out (boolean gathers cost more than arithmetic).
 
 Bad data never changes the grid: non-finite points, points outside the grid and points
 below the floor are counted and dropped (:class:`UpdateStats` says how many); a cloud whose
@@ -31,6 +34,7 @@ class VoxelGridParams:
         floor_tol_m: |z| below this is floor [m] (must stay below the jumpable height).
         min_hits: points a voxel needs before it counts as occupied (noise rejection).
         min_floor_hits: floor returns a column needs before it counts as observed floor.
+        z_quantum_m: bin size of the per-voxel z histogram [m]; must divide resolution_m.
         floor_max_range_m: floor returns farther than this from the sensor are not used as
             floor evidence (range noise grows with d^2 and would push far floor returns past
             the foot of an obstacle); only applied when the sensor position is known.
@@ -41,6 +45,7 @@ class VoxelGridParams:
     floor_tol_m: float = 0.05
     min_hits: int = 2
     min_floor_hits: int = 2
+    z_quantum_m: float = 0.01
     floor_max_range_m: float = 3.0
 
     def __post_init__(self):
@@ -52,6 +57,9 @@ class VoxelGridParams:
             raise ParameterError(f"voxel grid: floor_tol_m must be in [0, resolution_m), got {self.floor_tol_m!r}")
         if not (isinstance(self.min_hits, (int, np.integer)) and self.min_hits >= 1):
             raise ParameterError(f"voxel grid: min_hits must be an integer >= 1, got {self.min_hits!r}")
+        if not (0 < self.z_quantum_m <= self.resolution_m
+                and abs(self.resolution_m / self.z_quantum_m - round(self.resolution_m / self.z_quantum_m)) < 1e-6):
+            raise ParameterError(f"voxel grid: z_quantum_m must divide resolution_m, got {self.z_quantum_m!r}")
         if not (self.floor_max_range_m > 0):
             raise ParameterError(f"voxel grid: floor_max_range_m must be > 0, got {self.floor_max_range_m!r}")
         if not (isinstance(self.min_floor_hits, (int, np.integer)) and self.min_floor_hits >= 1):
@@ -99,11 +107,12 @@ class UpdateStats:
 class VoxelGrid:
     """The voxel grid over a 2D floor grid (same cells as the 0.1 m occupancy map).
 
-    Arrays (voxel index order z, row(y), col(x)): ``hits`` (uint32), ``zmin``/``zmax``
-    (float32, +inf/-inf where empty); ``floor_hits`` (rows, cols) uint32.
+    State: ``zhist`` (z bins of ``z_quantum_m``, rows, cols) flattened, uint32; ``floor_hits``
+    (rows * cols) uint32. Views (voxel index order z, row(y), col(x), flattened): ``hits``
+    (uint32), ``zmin``/``zmax`` (float32 [m], +inf/-inf where empty).
     """
 
-    _ARRAYS = ("hits", "zmin", "zmax", "floor_hits")
+    _ARRAYS = ("zhist", "floor_hits")
 
     def __init__(self, grid: GridSpec, params: VoxelGridParams = VoxelGridParams()):
         if abs(grid.resolution_m - params.resolution_m) > 1e-12:
@@ -113,11 +122,15 @@ class VoxelGrid:
         self.params = params
         self.nz = int(math.ceil(params.z_top_m / params.resolution_m - 1e-9))
         self.shape = (self.nz, grid.rows, grid.cols)
-        n = self.nz * grid.rows * grid.cols
-        self.hits = np.zeros(n, dtype=np.uint32)
-        self.zmin = np.full(n, np.inf, dtype=np.float32)
-        self.zmax = np.full(n, -np.inf, dtype=np.float32)
-        self.floor_hits = np.zeros(grid.rows * grid.cols, dtype=np.uint32)
+        self.n_sub = int(round(params.resolution_m / params.z_quantum_m))
+        self.nzq = self.nz * self.n_sub
+        nb = self.nzq * grid.rows * grid.cols
+        # one extra dump slot at the end for points that belong to no voxel
+        self._zhist = np.zeros(nb + 1, dtype=np.uint32)
+        self.zhist = self._zhist[:nb]
+        self._floor = np.zeros(grid.rows * grid.cols + 1, dtype=np.uint32)
+        self.floor_hits = self._floor[:-1]
+        self._views = None
 
     @classmethod
     def covering(cls, bounds_m, params: VoxelGridParams = VoxelGridParams()) -> "VoxelGrid":
@@ -127,6 +140,7 @@ class VoxelGrid:
         out = VoxelGrid(self.grid, self.params)
         for k in self._ARRAYS:
             getattr(out, k)[:] = getattr(self, k)
+        out._views = None
         return out
 
     def state_equal(self, other: "VoxelGrid") -> bool:
@@ -158,6 +172,7 @@ class VoxelGrid:
                     raise ParameterError(f"sensor_origin_m must be (x, y, z), got shape {sensor_origin_m.shape}")
                 if not np.all(np.isfinite(sensor_origin_m)):
                     return UpdateStats(n, rejected="the sensor position is not finite (NaN/inf)")
+        self._origin_cells = self._cells_of(T[:3, 3]) if T is not None else None
         if pts.dtype != np.float32 and pts.dtype != np.float64:
             pts = pts.astype(np.float64)
         dt = pts.dtype
@@ -178,42 +193,95 @@ class VoxelGrid:
         with np.errstate(invalid="ignore", over="ignore"):
             return self._bin(pts, cx, cy, z, n, ncols, nrows, dt, T is not None, sensor_origin_m)
 
+    @staticmethod
+    def _add(target: np.ndarray, index: np.ndarray) -> None:
+        """target[index] += 1 for every entry (repeats counted): bincount for big clouds,
+        add.at for small ones (a bincount allocates the whole target each time)."""
+        if index.size * 8 >= target.size:
+            target += np.bincount(index, minlength=target.size).astype(np.uint32)
+        else:
+            np.add.at(target, index, 1)
+
+    def _cells_of(self, xyz) -> tuple[float, float, float]:
+        res = self.params.resolution_m
+        return ((float(xyz[0]) - self.grid.origin_m[0]) / res, (float(xyz[1]) - self.grid.origin_m[1]) / res,
+                float(xyz[2]))
+
     def _bin(self, pts, cx, cy, z, n, ncols, nrows, dt, in_sensor_frame, origin) -> UpdateStats:
+        # Every array op below runs over the whole cloud (no boolean gathers, which cost far more
+        # than arithmetic): points that do not belong to a voxel go to a dump slot at the end.
         p = self.params
         # closed max edges belong to the last cell (as GridSpec.cell_of)
         inxy = (cx >= 0) & (cx <= ncols) & (cy >= 0) & (cy <= nrows)
-        ix = np.minimum(cx.astype(np.int32), ncols - 1)
-        iy = np.minimum(cy.astype(np.int32), nrows - 1)
+        ix = cx.astype(np.int32)
+        np.minimum(ix, ncols - 1, out=ix)
+        iy = cy.astype(np.int32)
+        np.minimum(iy, nrows - 1, out=iy)
+        cell = iy
+        cell *= ncols
+        cell += ix
         tol = dt.type(p.floor_tol_m)
-        floor = inxy & (z >= -tol) & (z <= tol)
+        absz = np.abs(z)
+        floor = inxy & (absz <= tol)
         obst = inxy & (z > tol) & (z < dt.type(self.nz * p.resolution_m))
         n_floor = int(np.count_nonzero(floor))
         n_obst = int(np.count_nonzero(obst))
         if n_floor:
-            fi = np.flatnonzero(floor)
             if in_sensor_frame or origin is not None:
-                fp = pts[fi] if in_sensor_frame else pts[fi] - origin.astype(dt)
-                near = np.einsum("ij,ij->i", fp, fp) <= dt.type(p.floor_max_range_m**2)
-                fi = fi[near]
-            cell = iy[fi] * ncols + ix[fi]
-            self.floor_hits += np.bincount(cell, minlength=self.floor_hits.size).astype(np.uint32)
+                # range of a floor return ~ its horizontal distance (z ~ 0): cheap in cell units
+                o = self._origin_cells if in_sensor_frame else None
+                ox, oy, oz = o if o is not None else self._cells_of(origin)
+                dx, dy = cx - dt.type(ox), cy - dt.type(oy)
+                lim = max(p.floor_max_range_m**2 - oz**2, 0.0) / p.resolution_m**2
+                floor &= dx * dx + dy * dy <= dt.type(lim)
+            fcell = np.where(floor, cell, self.floor_hits.size)
+            self._add(self._floor, fcell)
         if n_obst:
-            zo = z[obst]
-            iz = (zo * dt.type(1.0 / p.resolution_m)).astype(np.int32)
-            np.minimum(iz, self.nz - 1, out=iz)
-            lin = (iz * nrows + iy[obst]) * ncols + ix[obst]
-            self.hits += np.bincount(lin, minlength=self.hits.size).astype(np.uint32)
-            zo32 = zo.astype(np.float32, copy=False)
-            np.minimum.at(self.zmin, lin, zo32)
-            np.maximum.at(self.zmax, lin, zo32)
+            izq = (z * dt.type(1.0 / p.z_quantum_m)).astype(np.int32)
+            np.clip(izq, 0, self.nzq - 1, out=izq)
+            izq *= nrows * ncols
+            izq += cell
+            self._add(self._zhist, np.where(obst, izq, self.zhist.size))
+            self._views = None
         n_bad = n - n_floor - n_obst
         n_nonfinite = 0
         if n_bad:
-            rest = ~(floor | obst)
-            n_nonfinite = int(np.count_nonzero(~np.isfinite(pts[rest]).all(axis=1)))
+            n_nonfinite = n - int(np.count_nonzero(np.isfinite(cx) & np.isfinite(cy) & np.isfinite(z)))
         return UpdateStats(n, n_floor, n_obst, n_nonfinite, n_bad - n_nonfinite)
 
     # ---- views ----------------------------------------------------------------------
+
+    def _compute_views(self):
+        if self._views is None:
+            rc = self.grid.rows * self.grid.cols
+            h = self.zhist.reshape(self.nz, self.n_sub, rc)
+            hits = h.sum(axis=1, dtype=np.uint32).reshape(-1)
+            nonempty = h > 0
+            first = np.argmax(nonempty, axis=1)
+            last = self.n_sub - 1 - np.argmax(nonempty[:, ::-1, :], axis=1)
+            base = (np.arange(self.nz) * self.n_sub)[:, None]
+            q = np.float32(self.params.z_quantum_m)
+            zmin = ((base + first) * q).astype(np.float32).reshape(-1)
+            zmax = ((base + last + 1) * q).astype(np.float32).reshape(-1)
+            empty = hits == 0
+            zmin[empty], zmax[empty] = np.inf, -np.inf
+            self._views = (hits, zmin, zmax)
+        return self._views
+
+    @property
+    def hits(self) -> np.ndarray:
+        """(nz * rows * cols) points per voxel."""
+        return self._compute_views()[0]
+
+    @property
+    def zmin(self) -> np.ndarray:
+        """(nz * rows * cols) lowest point z per voxel, rounded down to z_quantum_m [m]."""
+        return self._compute_views()[1]
+
+    @property
+    def zmax(self) -> np.ndarray:
+        """(nz * rows * cols) highest point z per voxel, rounded up to z_quantum_m [m]."""
+        return self._compute_views()[2]
 
     def occupied(self) -> np.ndarray:
         """(nz, rows, cols) bool: voxels with at least ``min_hits`` obstacle points."""
