@@ -86,7 +86,8 @@ def test_cloud_in_the_odometry_frame_needs_no_transform(tmp_path):
 
     ts = rb._typestore(True)
     path = tmp_path / "odomframe.bag"
-    pts = np.array([[2.05, 1.05, 0.4]] * 4, dtype=np.float32)
+    pts = np.array([[2.05, 1.05, z] for z in np.repeat(np.linspace(0.06, 0.4, 8), 3)] + [[2.05, 1.05, 0.0]] * 3,
+                   dtype=np.float32)  # a 0.4 m post on a seen floor, already in the odometry frame
     with Writer(path) as wr:
         c_cloud = wr.add_connection(CLOUD, rb.CLOUD_TYPE, typestore=ts)
         c_odom = wr.add_connection(ODOM, rb.ODOM_TYPE, typestore=ts)

@@ -80,9 +80,14 @@ def test_jumpable_height_and_room_are_parameters():
 
 
 def test_a_surface_over_unseen_floor_is_not_taken_as_room():
-    m = maps_of(column(0.45, 0.45, 0.80, 0.85, floor=False))
-    r, c = cell(m, 0.45, 0.45)
-    assert m.occupancy[r, c] == Cell.OCCUPIED and m.cell_height[r, c] == pytest.approx(0.85, abs=0.011)
+    m = maps_of(column(0.45, 0.45, 0.80, 0.85, floor=False),                      # floor never seen
+                column(0.65, 0.45, 0.06, 0.08, n=1, floor=False),                 # 2 returns near the floor...
+                column(0.65, 0.45, 0.60, 0.70, floor=False))                       # ...and a surface above
+    for x in (0.45, 0.65):
+        r, c = cell(m, x, 0.45)
+        assert m.occupancy[r, c] == Cell.UNKNOWN  # neither free (room not known) nor a tall obstacle
+    with_floor = maps_of(column(0.45, 0.45, 0.80, 0.85, floor=True))
+    assert with_floor.occupancy[cell(with_floor, 0.45, 0.45)] == Cell.FREE
 
 
 def test_tiles_take_the_max_height_and_min_clearance():

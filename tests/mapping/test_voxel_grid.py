@@ -75,7 +75,7 @@ def test_matches_the_reference_on_random_clouds(seed, n):
         assert ref[1][k] - q - 1e-6 <= got[1][k] <= ref[1][k] + 1e-6
         assert ref[2][k] - 1e-6 <= got[2][k] <= ref[2][k] + q + 1e-6
     assert stats.n_floor == sum(ref[3].values()) and stats.n_obstacle == sum(ref[0].values())
-    assert stats.n_floor + stats.n_obstacle + stats.n_outside + stats.n_nonfinite == n
+    assert stats.n_floor + stats.n_obstacle + stats.n_outside + stats.n_nonfinite == n and stats.n_far == 0
 
 
 def test_sensor_frame_update_equals_map_frame_update():
@@ -164,3 +164,16 @@ def test_floor_returns_mark_columns_not_voxels():
 def test_bad_params(kw):
     with pytest.raises(ParameterError):
         VoxelGridParams(**kw)
+
+
+def test_range_limits_drop_far_returns_when_the_sensor_is_known():
+    vg = VoxelGrid.covering((0.0, 0.0, 10.0, 2.0))
+    T = np.eye(4)
+    T[:3, 3] = [0.0, 1.0, 0.3]
+    # in the sensor frame (x ahead): an obstacle return at 3.4 m and one at 3.6 m; floor at 2.9 m and 3.2 m
+    pts = np.array([[3.4, 0.0, 0.1], [3.6, 0.0, 0.1], [2.9, 0.0, -0.3], [3.2, 0.0, -0.3]])
+    s = vg.integrate(pts, T)
+    assert (s.n_obstacle, s.n_floor, s.n_far, s.n_outside) == (1, 1, 2, 0) and s.message() == ""
+    # the same points in the map frame without a sensor position: all used
+    s2 = VoxelGrid.covering((0.0, 0.0, 10.0, 2.0)).integrate(pts + T[:3, 3])
+    assert (s2.n_obstacle, s2.n_floor, s2.n_far) == (2, 2, 0)

@@ -30,9 +30,9 @@ def solid_overlap(grid: GridSpec, solid: Solid) -> np.ndarray:
 
 
 def centre_under(grid: GridSpec, solid: Solid) -> np.ndarray:
-    """(rows, cols) bool: cells whose centre is under the solid."""
+    """(rows, cols) bool: cells whose centre is under the solid (strictly inside its footprint)."""
     X, Y = grid.centers()
-    return solid.contains_xy(X, Y)
+    return solid.contains_xy(X, Y, margin_m=-1e-6)
 
 
 @dataclass(frozen=True)

@@ -49,12 +49,15 @@ class TerrainParams:
         min_low_obstacle_hits: a column whose floor was not seen and whose obstacle is low
             (jumpable) needs this many obstacle returns to be FREE; with fewer it stays UNKNOWN
             (a few stray returns at the foot of a box face are not a low obstacle).
+        min_stack_hits: over an unseen floor, an obstacle needs this many returns before a gap
+            above it is trusted as room (else the surface above is part of the obstacle).
     """
 
     jumpable_height_m: float = 0.15
     min_room_m: float = 0.30
     tile_factor: int = 2
-    min_low_obstacle_hits: int = 5
+    min_low_obstacle_hits: int = 10
+    min_stack_hits: int = 5
 
     def __post_init__(self):
         if not (math.isfinite(self.jumpable_height_m) and self.jumpable_height_m >= 0):
@@ -130,8 +133,9 @@ def column_stacks(occupied: np.ndarray, zmin: np.ndarray, zmax: np.ndarray, min_
         hits, min_stack_hits: (nz, rows, cols) returns per voxel; over an unseen floor, a stack
             needs ``min_stack_hits`` returns before a gap above it is trusted as room.
     Returns:
-        (height, clearance, grounded): (rows, cols) arrays; grounded says whether the column
-        has an obstacle on the floor (height > 0).
+        (height, clearance, grounded, doubtful): (rows, cols) arrays; grounded says whether the
+        column has an obstacle on the floor (height > 0); doubtful marks columns where a gap of
+        room was not trusted (so the height includes the surface above it).
     """
     shape2 = occupied.shape[1:]
     seen = np.ones(shape2, dtype=bool) if floor_seen is None else floor_seen.astype(bool)
@@ -139,20 +143,23 @@ def column_stacks(occupied: np.ndarray, zmin: np.ndarray, zmax: np.ndarray, min_
     clearance = np.full(shape2, np.inf)
     done = np.zeros(shape2, dtype=bool)
     stack_hits = np.zeros(shape2, dtype=np.int64)
+    doubtful = np.zeros(shape2, dtype=bool)
     for k in range(occupied.shape[0]):
         active = occupied[k] & ~done
         if not active.any():
             continue
         lo = zmin[k].astype(np.float64)
         trusted = seen | ((top > 0) & (stack_hits >= min_stack_hits))
-        sep = active & trusted & (lo - top >= min_room_m)
+        room = active & (lo - top >= min_room_m)
+        doubtful |= room & ~trusted
+        sep = room & trusted
         clearance[sep] = lo[sep]
         done |= sep
         grow = active & ~sep
         top[grow] = np.maximum(top[grow], zmax[k][grow])
         if hits is not None:
             stack_hits[grow] += hits[k][grow]
-    return top, clearance, top > 0
+    return top, clearance, top > 0, doubtful
 
 
 def _block_reduce(a: np.ndarray, f: int, how: str) -> np.ndarray:
@@ -176,11 +183,11 @@ def terrain_maps(voxels: VoxelGrid, params: TerrainParams = TerrainParams()) -> 
     zmax = voxels.zmax.reshape(voxels.shape)
     floor_seen = voxels.observed_floor()
     hits = voxels.hits.reshape(voxels.shape)
-    height, clearance, grounded = column_stacks(occ, zmin, zmax, params.min_room_m, floor_seen=floor_seen,
-                                                hits=hits, min_stack_hits=params.min_low_obstacle_hits)
+    height, clearance, grounded, doubtful = column_stacks(occ, zmin, zmax, params.min_room_m, floor_seen=floor_seen,
+                                                hits=hits, min_stack_hits=params.min_stack_hits)
     column_hits = hits.sum(axis=0)
     low = grounded & (height <= params.jumpable_height_m)
-    known = floor_seen | (grounded & ~(low & (column_hits < params.min_low_obstacle_hits)))
+    known = floor_seen | (grounded & ~(low & (column_hits < params.min_low_obstacle_hits)) & ~doubtful)
     occupancy = np.full(voxels.grid.shape, Cell.UNKNOWN, dtype=np.int8)
     occupancy[known] = Cell.FREE
     occupancy[known & (height > params.jumpable_height_m)] = Cell.OCCUPIED

@@ -35,6 +35,9 @@ class VoxelGridParams:
         min_hits: points a voxel needs before it counts as occupied (noise rejection).
         min_floor_hits: floor returns a column needs before it counts as observed floor.
         z_quantum_m: bin size of the per-voxel z histogram [m]; must divide resolution_m.
+        max_range_m: returns farther than this (horizontally) from the sensor are not used at
+            all: at 4 m the D435's range noise (~6 cm) scatters returns into the cells in front
+            of an obstacle; only applied when the sensor position is known.
         floor_max_range_m: floor returns farther than this from the sensor are not used as
             floor evidence (range noise grows with d^2 and would push far floor returns past
             the foot of an obstacle); only applied when the sensor position is known.
@@ -43,9 +46,10 @@ class VoxelGridParams:
     resolution_m: float = 0.1
     z_top_m: float = 2.0
     floor_tol_m: float = 0.05
-    min_hits: int = 2
+    min_hits: int = 3
     min_floor_hits: int = 2
     z_quantum_m: float = 0.01
+    max_range_m: float = 3.5
     floor_max_range_m: float = 3.0
 
     def __post_init__(self):
@@ -60,6 +64,8 @@ class VoxelGridParams:
         if not (0 < self.z_quantum_m <= self.resolution_m
                 and abs(self.resolution_m / self.z_quantum_m - round(self.resolution_m / self.z_quantum_m)) < 1e-6):
             raise ParameterError(f"voxel grid: z_quantum_m must divide resolution_m, got {self.z_quantum_m!r}")
+        if not (self.max_range_m > 0):
+            raise ParameterError(f"voxel grid: max_range_m must be > 0, got {self.max_range_m!r}")
         if not (self.floor_max_range_m > 0):
             raise ParameterError(f"voxel grid: floor_max_range_m must be > 0, got {self.floor_max_range_m!r}")
         if not (isinstance(self.min_floor_hits, (int, np.integer)) and self.min_floor_hits >= 1):
@@ -73,6 +79,7 @@ class UpdateStats:
     Attributes:
         n_points: points offered; n_floor, n_obstacle: accepted as floor / obstacle returns;
         n_nonfinite: NaN/inf points dropped; n_outside: points outside the grid dropped;
+        n_far: returns beyond the range limits (not bad data, just not used);
         rejected: why the whole cloud was rejected ("" when it was not).
     """
 
@@ -82,6 +89,7 @@ class UpdateStats:
     n_nonfinite: int = 0
     n_outside: int = 0
     rejected: str = ""
+    n_far: int = 0
 
     @property
     def n_accepted(self) -> int:
@@ -101,7 +109,8 @@ class UpdateStats:
     def __add__(self, other: "UpdateStats") -> "UpdateStats":
         return UpdateStats(self.n_points + other.n_points, self.n_floor + other.n_floor,
                            self.n_obstacle + other.n_obstacle, self.n_nonfinite + other.n_nonfinite,
-                           self.n_outside + other.n_outside, self.rejected or other.rejected)
+                           self.n_outside + other.n_outside, self.rejected or other.rejected,
+                           self.n_far + other.n_far)
 
 
 class VoxelGrid:
@@ -224,16 +233,24 @@ class VoxelGrid:
         absz = np.abs(z)
         floor = inxy & (absz <= tol)
         obst = inxy & (z > tol) & (z < dt.type(self.nz * p.resolution_m))
+        n_far = 0
+        ranged = in_sensor_frame or origin is not None
+        if ranged:
+            n_cand = int(np.count_nonzero(floor | obst))
+            # ranges from the horizontal distance (cheap in cell units; exact for floor returns)
+            ox, oy, oz = self._origin_cells if in_sensor_frame else self._cells_of(origin)
+            dx, dy = cx - dt.type(ox), cy - dt.type(oy)
+            d2 = dx * dx
+            d2 += dy * dy
+            res2 = p.resolution_m**2
+            near = d2 <= dt.type(p.max_range_m**2 / res2)
+            floor &= d2 <= dt.type(max(p.floor_max_range_m**2 - oz**2, 0.0) / res2)
+            obst &= near
         n_floor = int(np.count_nonzero(floor))
         n_obst = int(np.count_nonzero(obst))
+        if ranged:
+            n_far = n_cand - n_floor - n_obst
         if n_floor:
-            if in_sensor_frame or origin is not None:
-                # range of a floor return ~ its horizontal distance (z ~ 0): cheap in cell units
-                o = self._origin_cells if in_sensor_frame else None
-                ox, oy, oz = o if o is not None else self._cells_of(origin)
-                dx, dy = cx - dt.type(ox), cy - dt.type(oy)
-                lim = max(p.floor_max_range_m**2 - oz**2, 0.0) / p.resolution_m**2
-                floor &= dx * dx + dy * dy <= dt.type(lim)
             fcell = np.where(floor, cell, self.floor_hits.size)
             self._add(self._floor, fcell)
         if n_obst:
@@ -243,11 +260,11 @@ class VoxelGrid:
             izq += cell
             self._add(self._zhist, np.where(obst, izq, self.zhist.size))
             self._views = None
-        n_bad = n - n_floor - n_obst
+        n_bad = n - n_floor - n_obst - n_far
         n_nonfinite = 0
         if n_bad:
             n_nonfinite = n - int(np.count_nonzero(np.isfinite(cx) & np.isfinite(cy) & np.isfinite(z)))
-        return UpdateStats(n, n_floor, n_obst, n_nonfinite, n_bad - n_nonfinite)
+        return UpdateStats(n, n_floor, n_obst, n_nonfinite, n_bad - n_nonfinite, n_far=n_far)
 
     # ---- views ----------------------------------------------------------------------
 
