@@ -8,8 +8,15 @@ stack's top; the first gap of at least ``min_room_m`` ends it. Then:
 * ``clearance``: the underside of the first surface above that gap [m] (``inf`` if there is
   none up to the top of the grid), e.g. a window's upper bar over its lower bar;
 * occupancy: OCCUPIED where the height exceeds ``jumpable_height_m``, FREE otherwise, UNKNOWN
-  where the column was never observed (no floor return and no obstacle on the floor). So a
-  surface high above the floor with room under it is not an obstacle.
+  where the column was not observed well enough. So a surface high above the floor with room
+  under it is not an obstacle.
+
+Evidence rules (against range noise and pose drift, which scatter a few returns past the foot
+of a face): a column's floor counts as seen with ``min_floor_hits`` floor returns that are at
+least as many as its stray obstacle returns (those in voxels below ``min_hits``); over an
+unseen floor a low obstacle needs ``min_low_obstacle_hits`` returns, and a gap above an
+obstacle is trusted as room only with ``min_stack_hits`` returns under it (otherwise the
+column is UNKNOWN rather than guessed).
 
 The 2.5D map (0.2 m tiles) takes, per tile, the maximum height and the minimum clearance of
 its observed cells (NaN where none was observed).
@@ -181,8 +188,10 @@ def terrain_maps(voxels: VoxelGrid, params: TerrainParams = TerrainParams()) -> 
     occ = voxels.occupied()
     zmin = voxels.zmin.reshape(voxels.shape)
     zmax = voxels.zmax.reshape(voxels.shape)
-    floor_seen = voxels.observed_floor()
     hits = voxels.hits.reshape(voxels.shape)
+    # floor evidence must outweigh the stray returns (too few to occupy a voxel) above it
+    weak_hits = np.where(occ, 0, hits).sum(axis=0)
+    floor_seen = voxels.observed_floor() & (voxels.floor_hits.reshape(voxels.grid.shape) >= weak_hits)
     height, clearance, grounded, doubtful = column_stacks(occ, zmin, zmax, params.min_room_m, floor_seen=floor_seen,
                                                 hits=hits, min_stack_hits=params.min_stack_hits)
     column_hits = hits.sum(axis=0)

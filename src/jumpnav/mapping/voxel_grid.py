@@ -47,7 +47,7 @@ class VoxelGridParams:
     z_top_m: float = 2.0
     floor_tol_m: float = 0.05
     min_hits: int = 3
-    min_floor_hits: int = 2
+    min_floor_hits: int = 3
     z_quantum_m: float = 0.01
     max_range_m: float = 3.5
     floor_max_range_m: float = 3.0
