@@ -72,6 +72,17 @@ def synthetic_cloud(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     return pts.astype(np.float32), T
 
 
+def _interleaved(fns: dict, repeat: int = 15) -> dict:
+    """Best time of each function, run in turn (so that a busy machine slows all alike)."""
+    best = {k: math.inf for k in fns}
+    for _ in range(repeat):
+        for k, fn in fns.items():
+            t = time.perf_counter()
+            fn()
+            best[k] = min(best[k], time.perf_counter() - t)
+    return best
+
+
 def throughput() -> dict:
     o3d, why = _open3d()
     out: dict = {"open3d": None if o3d is None else o3d.__version__, "open3d_error": why, "rows": []}
@@ -79,20 +90,18 @@ def throughput() -> dict:
         pts, T = synthetic_cloud(n)
         world = (pts.astype(np.float64) @ T[:3, :3].T + T[:3, 3]).astype(np.float32)
         vg = VoxelGrid.covering(BOUNDS)
-        t_sensor = _best(lambda: vg.integrate(pts, T))
-        t_map = _best(lambda: vg.integrate(world))
-        row = {"n": n, "ours_sensor_frame_s": t_sensor, "ours_map_frame_s": t_map}
+        fns = {"ours_sensor_frame_s": lambda: vg.integrate(pts, T), "ours_map_frame_s": lambda: vg.integrate(world)}
         if o3d is not None:
             pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(world.astype(np.float64)))
-            row["o3d_s"] = _best(lambda: pcd.voxel_down_sample(0.1))
-            row["o3d_with_conversion_s"] = _best(
-                lambda: o3d.geometry.PointCloud(o3d.utility.Vector3dVector(world.astype(np.float64))).voxel_down_sample(0.1),
-                repeat=3)
+            fns["o3d_s"] = lambda: pcd.voxel_down_sample(0.1)
+            fns["o3d_with_conversion_s"] = lambda: o3d.geometry.PointCloud(
+                o3d.utility.Vector3dVector(world.astype(np.float64))).voxel_down_sample(0.1)
+        row = {"n": n, **_interleaved(fns, repeat=15 if n < 1_000_000 else 9)}
         out["rows"].append(row)
     # one D435-like frame (64 x 48 rays) at a time, as the mapper gets them
     pts, T = synthetic_cloud(64 * 48, seed=1)
     vg = VoxelGrid.covering(BOUNDS)
-    out["frame_s"] = _best(lambda: vg.integrate(pts, T), repeat=50)
+    out["frame_s"] = _best(lambda: vg.integrate(pts, T), repeat=200)
     return out
 
 
@@ -123,13 +132,17 @@ def _fmt_rate(n, t):
 
 
 def report(tp: dict, acc: list[dict]) -> str:
+    load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
     L = ["# Mapping benchmarks", "",
-         f"Machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}, numpy {np.__version__}; "
+         f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, load average {load} at the end "
+         f"of the run; Python {platform.python_version()}, numpy {np.__version__}, Open3D {tp['open3d'] or 'n/a'}; "
          "one core (OMP/BLAS threads = 1). Produced by `python -m benchmarks.mapping`.", "",
          "## Map update throughput", "",
-         "Our update = transform (sensor frame) + floor/obstacle split + voxel counts + per-voxel z min/max "
-         "(0.1 m voxels, 10 x 6 x 2 m map). Peer: Open3D's `voxel_down_sample(0.1)` on the same cloud "
-         "(already an Open3D cloud, in the map frame), best of 7.", ""]
+         "Our update = transform (sensor frame) + range limits + floor/obstacle split + per-voxel 1 cm z "
+         "histogram (counts, z min/max), 0.1 m voxels, 10 x 6 x 2 m map; synthetic D435-like cloud up to 4 m. Peer: Open3D's `voxel_down_sample(0.1)` on the same cloud "
+         "(already an Open3D cloud, in the map frame); each the best of 9-15 runs, ours and Open3D's taken in turn. "
+         "The machine is shared (2 cores, several jobs), so absolute rates vary from run to run; the ratio is "
+         "the steadier figure.", ""]
     if tp["open3d"] is None:
         L += [f"Open3D could not be imported: `{tp['open3d_error']}` -- no ratio.", ""]
     L += ["| points | ours, sensor frame | ours, map frame | Open3D voxel_down_sample | Open3D incl. numpy->Open3D | ours (sensor) / Open3D |",

@@ -113,6 +113,10 @@ class UpdateStats:
                            self.n_far + other.n_far)
 
 
+CHUNK_POINTS = 1 << 18
+"""Clouds larger than this are binned in chunks of this many points."""
+
+
 class VoxelGrid:
     """The voxel grid over a 2D floor grid (same cells as the 0.1 m occupancy map).
 
@@ -140,6 +144,7 @@ class VoxelGrid:
         self._floor = np.zeros(grid.rows * grid.cols + 1, dtype=np.uint32)
         self.floor_hits = self._floor[:-1]
         self._views = None
+        self._ones = np.ones(0, dtype=np.uint32)
 
     @classmethod
     def covering(cls, bounds_m, params: VoxelGridParams = VoxelGridParams()) -> "VoxelGrid":
@@ -184,6 +189,16 @@ class VoxelGrid:
         self._origin_cells = self._cells_of(T[:3, 3]) if T is not None else None
         if pts.dtype != np.float32 and pts.dtype != np.float64:
             pts = pts.astype(np.float64)
+        if n <= CHUNK_POINTS:
+            return self._integrate_chunk(pts, T, sensor_origin_m)
+        # big clouds in chunks, so that the temporaries stay in the cache
+        total = UpdateStats(0)
+        for i in range(0, n, CHUNK_POINTS):
+            total = total + self._integrate_chunk(pts[i:i + CHUNK_POINTS], T, sensor_origin_m)
+        return total
+
+    def _integrate_chunk(self, pts, T, sensor_origin_m) -> UpdateStats:
+        n = pts.shape[0]
         dt = pts.dtype
         p = self.params
         res_inv = dt.type(1.0 / p.resolution_m)
@@ -202,14 +217,13 @@ class VoxelGrid:
         with np.errstate(invalid="ignore", over="ignore"):
             return self._bin(pts, cx, cy, z, n, ncols, nrows, dt, T is not None, sensor_origin_m)
 
-    @staticmethod
-    def _add(target: np.ndarray, index: np.ndarray) -> None:
-        """target[index] += 1 for every entry (repeats counted): bincount for big clouds,
-        add.at for small ones (a bincount allocates the whole target each time)."""
-        if index.size * 8 >= target.size:
-            target += np.bincount(index, minlength=target.size).astype(np.uint32)
-        else:
-            np.add.at(target, index, 1)
+    def _add(self, target: np.ndarray, index: np.ndarray) -> None:
+        """target[index] += 1 for every entry (repeats counted). ``np.add.at`` with intp
+        indices and a uint32 value array takes numpy's fast path (~200 M/s); a bincount would
+        allocate the whole target on every call."""
+        if self._ones.size < index.size:
+            self._ones = np.ones(index.size, dtype=np.uint32)
+        np.add.at(target, index, self._ones[: index.size])
 
     def _cells_of(self, xyz) -> tuple[float, float, float]:
         res = self.params.resolution_m
@@ -221,18 +235,23 @@ class VoxelGrid:
         # than arithmetic): points that do not belong to a voxel go to a dump slot at the end.
         p = self.params
         # closed max edges belong to the last cell (as GridSpec.cell_of)
-        inxy = (cx >= 0) & (cx <= ncols) & (cy >= 0) & (cy <= nrows)
-        ix = cx.astype(np.int32)
+        inxy = cx >= 0
+        inxy &= cx <= ncols
+        inxy &= cy >= 0
+        inxy &= cy <= nrows
+        ix = cx.astype(np.intp)
         np.minimum(ix, ncols - 1, out=ix)
-        iy = cy.astype(np.int32)
+        iy = cy.astype(np.intp)
         np.minimum(iy, nrows - 1, out=iy)
         cell = iy
         cell *= ncols
         cell += ix
         tol = dt.type(p.floor_tol_m)
-        absz = np.abs(z)
-        floor = inxy & (absz <= tol)
-        obst = inxy & (z > tol) & (z < dt.type(self.nz * p.resolution_m))
+        floor = np.abs(z) <= tol
+        floor &= inxy
+        obst = z > tol
+        obst &= z < dt.type(self.nz * p.resolution_m)
+        obst &= inxy
         n_far = 0
         ranged = in_sensor_frame or origin is not None
         if ranged:
@@ -254,7 +273,7 @@ class VoxelGrid:
             fcell = np.where(floor, cell, self.floor_hits.size)
             self._add(self._floor, fcell)
         if n_obst:
-            izq = (z * dt.type(1.0 / p.z_quantum_m)).astype(np.int32)
+            izq = (z * dt.type(1.0 / p.z_quantum_m)).astype(np.intp)
             np.clip(izq, 0, self.nzq - 1, out=izq)
             izq *= nrows * ncols
             izq += cell
@@ -262,7 +281,7 @@ class VoxelGrid:
             self._views = None
         n_bad = n - n_floor - n_obst - n_far
         n_nonfinite = 0
-        if n_bad:
+        if n_bad and not np.isfinite(pts.sum(dtype=np.float64)):  # one cheap pass decides it mostly
             n_nonfinite = n - int(np.count_nonzero(np.isfinite(cx) & np.isfinite(cy) & np.isfinite(z)))
         return UpdateStats(n, n_floor, n_obst, n_nonfinite, n_bad - n_nonfinite, n_far=n_far)
 
