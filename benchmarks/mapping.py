@@ -156,30 +156,36 @@ def report(tp: dict, acc: list[dict]) -> str:
                  f"{o3} | {o3c} | {ratio} |")
     fr = tp["frame_s"]
     L += ["", f"One 64 x 48 frame (3,072 points): {fr * 1e6:.0f} us per update ({1 / fr:,.0f} frames/s; "
-          f"{3072 / fr / 1e6:.1f} M points/s -- per-call overhead dominates small clouds).", "",
+          f"{3072 / fr / 1e6:.1f} M points/s).", "",
           "Target: >= 20 M points/s on one core.", "",
           "## Accuracy on known worlds", "",
           "Each world is scanned along the straight line start -> goal (`jumpnav map scan` defaults: 64 x 48 rays, "
           "15 Hz, 0.5 m/s, camera tilted 15 deg down, range noise 0.0036 d^2, tracking noise and drift on), "
           f"seeds {SEEDS.start}..{SEEDS.stop - 1}. Cells are 0.1 m; a box cell is one whose centre is under the box.", "",
-          "| world | seed | frames | scan [s] | end drift [m] | box cells | free (wrong) | occupied | unknown | "
-          "cell height err max [m] | tile z_obs err max / median [m] | sill err [m] | head err [m] | posts occ. | phantom cells |",
-          "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+          "| world | seed | frames | scan [s] | end drift [m] | tall-box cells | free (wrong) | occupied | unknown | "
+          "low-box cells observed | cell height err max [m] | tile z_obs err max / median [m] | sill err [m] | "
+          "head err [m] | posts occ. | phantom cells |",
+          "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in acc:
         s = r["score"]
         bx = s["boxes"]
-        cells = sum(b["cells"] for b in bx)
-        wrong_free = sum(b["free"] for b in bx if b["should_be_occupied"])
-        occ = sum(b["occupied"] for b in bx)
-        unk = sum(b["unknown"] for b in bx)
+        tall = [b for b in bx if b["should_be_occupied"]]
+        low = [b for b in bx if not b["should_be_occupied"]]
+        cells = sum(b["cells"] for b in tall)
+        wrong_free = sum(b["free"] for b in tall)
+        occ = sum(b["occupied"] for b in tall)
+        unk = sum(b["unknown"] for b in tall)
+        low_seen = f"{sum(b['cells'] - b['unknown'] for b in low)}/{sum(b['cells'] for b in low)}" if low else "-"
         herr = max((b["max_height_error_m"] for b in bx if not math.isnan(b["max_height_error_m"])), default=float("nan"))
         te = r["tile_err"]
         win = s["windows"][0] if s["windows"] else {}
         L.append(f"| {r['world']} | {r['seed']} | {r['frames']} | {r['scan_s']:.2f} | {r['drift_m']:.3f} | {cells} | "
-                 f"{wrong_free} | {occ} | {unk} | {herr:.3f} | {max(te):.3f} / {np.median(te):.3f} | "
+                 f"{wrong_free} | {occ} | {unk} | {low_seen} | {herr:.3f} | {max(te):.3f} / {np.median(te):.3f} | "
                  f"{win.get('opening_sill_max_error_m', float('nan')):.3f} | {win.get('opening_head_max_error_m', float('nan')):.3f} | "
                  f"{win.get('post_occupied', 0)}/{win.get('post_cells', 0)} | {s['phantom_obstacle_cells']} |")
-    L += ["", "Columns: *free (wrong)*: cells under a box taller than the jumpable height (0.15 m) that came out FREE; "
+    L += ["", "Columns: *tall-box cells*: cells under boxes taller than the jumpable height (0.15 m); *free (wrong)*: "
+          "those that came out FREE (must be 0); *low-box cells observed*: cells under jumpable boxes (FREE, with "
+          "their height in the 2.5D map) that were observed; "
           "*unknown*: never observed (the far side and the inside of a box that the camera, at 0.33 m, cannot see over); "
           "*cell height err*: largest |height - box height| over the observed box cells; *tile z_obs err*: the same "
           "on the 0.2 m tiles of the 2.5D map; *sill / head err*: the window's lower bar and upper bar as "

@@ -28,7 +28,9 @@ def draw_world(ax, world: World, labels: bool = True) -> None:
             ax.add_patch(Polygon(s.footprint(), closed=True, facecolor=face, edgecolor="0.15", lw=0.6))
         if labels:
             if isinstance(o, Box):
-                ax.annotate(f"{o.height_m:.2f} m", o.center_m, ha="center", va="center", fontsize=7, color="w")
+                dark = norm(o.height_m) > 0.45
+                ax.annotate(f"{o.height_m:.2f} m", o.center_m, ha="center", va="center", fontsize=7,
+                            color="w" if dark else "0.1")
             else:
                 c = o.center_m
                 d = 0.25
