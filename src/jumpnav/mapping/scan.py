@@ -16,9 +16,10 @@ import numpy as np
 
 from jumpnav.errors import ParameterError
 from jumpnav.mapping.mapper import Mapper
+from jumpnav.mapping.online import OnlineMapper
 from jumpnav.mapping.terrain import TerrainParams
 from jumpnav.mapping.voxel_grid import VoxelGridParams
-from jumpnav.perception import DepthCamera, DepthCameraParams, TrackingCamera, TrackingCameraParams
+from jumpnav.perception import DepthCameraParams, TrackingCameraParams
 from jumpnav.robot.mjcf import home_qpos
 from jumpnav.robot.params import RobotParams
 from jumpnav.world import World, build_world_model, world_params
@@ -78,12 +79,10 @@ def scan_world(world: World, params: RobotParams, path_xy: np.ndarray | None = N
     model = build_world_model(world, params)
     data = mujoco.MjData(model)
     q0 = home_qpos(rp)
-    cam = DepthCamera(model, camera, seed=seed)
-    trk = TrackingCamera(model, tracking, seed=seed + 1)
-    mapper = Mapper(world.bounds_m, voxel_params, terrain_params)
-    mount = cam.mount_transform()
+    online = OnlineMapper(model, world.bounds_m, camera=camera, tracking=tracking, voxel_params=voxel_params,
+                          terrain_params=terrain_params, seed=seed)
     solids = world.solids()
-    out = ScanResult(mapper, body_from_camera=mount)
+    out = ScanResult(online.mapper, body_from_camera=online.body_from_camera)
     duration = cum[-1] / speed_m_s
     n = int(math.floor(duration / camera.period_s)) + 1
     for k in range(n):
@@ -101,18 +100,18 @@ def scan_world(world: World, params: RobotParams, path_xy: np.ndarray | None = N
         data.qvel[0:2] = speed_m_s * u
         data.time = t
         mujoco.mj_forward(model, data)
-        cam_pos = cam.world_from_camera(data)[:3, 3]
-        if any(bool(sd.contains_xy(cam_pos[0], cam_pos[1], margin_m=0.05)) and sd.z_bottom_m - 0.05 < cam_pos[2] < sd.z_top_m + 0.05
-               for sd in solids):
+        cam_pos = online.camera.world_from_camera(data)[:3, 3]
+        if any(bool(sd.contains_xy(cam_pos[0], cam_pos[1], margin_m=0.05))
+               and sd.z_bottom_m - 0.05 < cam_pos[2] < sd.z_top_m + 0.05 for sd in solids):
             out.n_skipped += 1
             continue
-        est = trk.measure(model, data)
-        frame = cam.capture(data)
-        world_from_body = est.world_from_body()
-        mapper.integrate_camera(frame.points_cam, world_from_body, mount, label=f"frame t={t:.2f}s")
-        if keep_frames:
-            out.frames.append((int(round(t * 1e9)), frame.points_cam, world_from_body, np.array(est.velocity_m_s)))
+        if online.update(data) is None:
+            continue
+        est = online.pose
         out.n_frames += 1
         out.true_path.append((float(xy[0]), float(xy[1]), float(yaw)))
         out.estimated_path.append((est.position_m[0], est.position_m[1], est.yaw_rad))
+        if keep_frames:
+            out.frames.append((int(round(t * 1e9)), online.last_frame.points_cam, est.world_from_body(),
+                               np.array(est.velocity_m_s)))
     return out
