@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 from pathlib import Path
 
 import pytest
@@ -143,7 +142,7 @@ def test_window_solids_bound_the_opening():
     inner_r = parts["post_right"].center_m[1] + parts["post_right"].half_size_m[1]
     assert inner_l - inner_r == pytest.approx(0.70)
     # the centre of the opening is free of every part
-    import numpy as np
+
     for s in w.solids():
         inside_xy = bool(s.contains_xy(6.0, 3.0))
         assert not (inside_xy and s.z_bottom_m < 0.35 < s.z_top_m)

@@ -8,7 +8,6 @@ Files are written only once the maps are built, so a failed run leaves none behi
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from pathlib import Path
 

@@ -13,7 +13,7 @@ import numpy as np
 import shapely
 
 from jumpnav.mapping.grid import GridSpec
-from jumpnav.mapping.terrain import Cell, TerrainMaps, TerrainParams
+from jumpnav.mapping.terrain import TerrainMaps, TerrainParams
 from jumpnav.world.model import Solid, World
 
 

@@ -13,7 +13,6 @@ clouds, odometry of the trunk, the camera mount in /tf_static), for replaying an
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 

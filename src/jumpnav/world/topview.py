@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.colors import Normalize  # noqa: E402
 from matplotlib.patches import Polygon, Rectangle  # noqa: E402
 
-from jumpnav.world.model import Box, Window, World  # noqa: E402
+from jumpnav.world.model import Box, World  # noqa: E402
 
 
 def draw_world(ax, world: World, labels: bool = True) -> None:
