@@ -127,3 +127,28 @@ def test_nan_odometry_rejects_the_cloud_and_leaves_the_map(tmp_path, scan):
     assert any("not finite" in m for m in bad.messages)
     assert bad.n_skipped == 1 and good.n_skipped == 0
     assert bad.mapper.voxels.state_equal(good.mapper.voxels)
+
+
+def test_organized_cloud_with_padding_and_nan_pixels():
+    """A D435-style organized cloud (height > 1, 16-byte points with an rgb field, NaN where
+    there is no depth) decodes to its points, NaNs kept for the mapper to drop and count."""
+    from types import SimpleNamespace as NS
+
+    from jumpnav.mapping.rosbag_io import cloud_points
+
+    h, w = 2, 3
+    rec = np.zeros((h, w), dtype=[("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("rgb", "<f4")])
+    rec["x"] = np.arange(6).reshape(h, w)
+    rec["y"] = 10 + np.arange(6).reshape(h, w)
+    rec["z"] = 20 + np.arange(6).reshape(h, w)
+    rec["x"][1, 2] = np.nan
+    fields = [NS(name=k, offset=4 * i, datatype=7, count=1) for i, k in enumerate(("x", "y", "z", "rgb"))]
+    msg = NS(fields=fields, width=w, height=h, point_step=16, row_step=16 * w, is_bigendian=False,
+             data=rec.view(np.uint8).reshape(-1))
+    pts = cloud_points(msg)
+    assert pts.shape == (6, 3) and pts.dtype == np.float32
+    np.testing.assert_array_equal(pts[:5, 1], 10 + np.arange(5))
+    assert np.isnan(pts[5, 0]) and pts[5, 2] == 25
+    msg.fields = fields[1:]
+    with pytest.raises(ParameterError, match=r"no field\(s\) \['x'\]"):
+        cloud_points(msg)
