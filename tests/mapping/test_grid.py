@@ -17,7 +17,7 @@ grids = st.builds(
     st.integers(1, 80), st.integers(1, 80))
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=200, deadline=None, derandomize=True)
 @given(grids, st.floats(0, 1), st.floats(0, 1))
 def test_point_to_cell_to_centre_is_within_half_a_cell(g, u, v):
     xmin, ymin, xmax, ymax = g.extent_m
@@ -29,7 +29,7 @@ def test_point_to_cell_to_centre_is_within_half_a_cell(g, u, v):
     assert abs(cx - x) <= h and abs(cy - y) <= h
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=200, deadline=None, derandomize=True)
 @given(grids, st.data())
 def test_cell_to_centre_to_cell_is_identity(g, data):
     r = data.draw(st.integers(0, g.rows - 1))
@@ -38,7 +38,7 @@ def test_cell_to_centre_to_cell_is_identity(g, data):
     assert tuple(int(v) for v in g.cell_of(x, y)) == (r, c)
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=100, deadline=None, derandomize=True)
 @given(grids)
 def test_edges_belong_to_the_first_and_last_cells(g):
     xmin, ymin, xmax, ymax = g.extent_m

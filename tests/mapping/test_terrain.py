@@ -103,7 +103,7 @@ def test_tiles_take_the_max_height_and_min_clearance():
     assert h == pytest.approx(0.13, abs=0.011) and c == pytest.approx(0.55, abs=0.011)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, derandomize=True)
 @given(arrays(np.float64, st.tuples(st.integers(1, 9), st.integers(1, 9)),
               elements=st.one_of(st.just(np.nan), st.just(np.inf), st.floats(0, 2))), st.integers(1, 4))
 def test_block_reduce_matches_a_loop(a, f):

@@ -59,7 +59,7 @@ def random_cloud(rng, n):
     return pts
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=25, deadline=None, derandomize=True)
 @given(st.integers(0, 10_000), st.integers(1, 400))
 def test_matches_the_reference_on_random_clouds(seed, n):
     rng = np.random.default_rng(seed)
