@@ -164,8 +164,8 @@ def report(tp: dict, acc: list[dict]) -> str:
           f"seeds {SEEDS.start}..{SEEDS.stop - 1}. Cells are 0.1 m; a box cell is one whose centre is under the box.", "",
           "| world | seed | frames | scan [s] | end drift [m] | tall-box cells | free (wrong) | occupied | unknown | "
           "low-box cells observed | cell height err max [m] | tile z_obs err max / median [m] | sill err [m] | "
-          "head err [m] | posts occ. | phantom cells |",
-          "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+          "head err [m] | posts occ. | open crossings | phantom cells |",
+          "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in acc:
         s = r["score"]
         bx = s["boxes"]
@@ -182,7 +182,8 @@ def report(tp: dict, acc: list[dict]) -> str:
         L.append(f"| {r['world']} | {r['seed']} | {r['frames']} | {r['scan_s']:.2f} | {r['drift_m']:.3f} | {cells} | "
                  f"{wrong_free} | {occ} | {unk} | {low_seen} | {herr:.3f} | {max(te):.3f} / {np.median(te):.3f} | "
                  f"{win.get('opening_sill_max_error_m', float('nan')):.3f} | {win.get('opening_head_max_error_m', float('nan')):.3f} | "
-                 f"{win.get('post_occupied', 0)}/{win.get('post_cells', 0)} | {s['phantom_obstacle_cells']} |")
+                 f"{win.get('post_occupied', 0)}/{win.get('post_cells', 0)} | {sum(b['open_crossings'] for b in tall)} | "
+                 f"{s['phantom_obstacle_cells']} |")
     L += ["", "Columns: *tall-box cells*: cells under boxes taller than the jumpable height (0.15 m); *free (wrong)*: "
           "those that came out FREE (must be 0); *low-box cells observed*: cells under jumpable boxes (FREE, with "
           "their height in the 2.5D map) that were observed; "
@@ -190,7 +191,9 @@ def report(tp: dict, acc: list[dict]) -> str:
           "*cell height err*: largest |height - box height| over the observed box cells; *tile z_obs err*: the same "
           "on the 0.2 m tiles of the 2.5D map; *sill / head err*: the window's lower bar and upper bar as "
           "`TerrainMaps.opening_near` reads them at five points across the opening; *phantom cells*: observed cells "
-          "with an obstacle farther than one cell from every solid.", ""]
+          "with an obstacle farther than one cell from every solid; *open crossings*: straight lanes across a tall box "
+          "(both axes, every 5 cm) that run on FREE cells only -- a hole a planner could use (must be 0; this also "
+          "judges the 0.1 m walls of paper-room, whose cells straddle the wall's faces).", ""]
     return "\n".join(L) + "\n"
 
 

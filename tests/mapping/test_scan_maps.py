@@ -30,6 +30,7 @@ def test_box_cells_are_marked_with_their_height(window_ahead):
     assert box["free"] == 0  # no cell under the box is free
     assert box["occupied"] >= box["cells"] - 1  # (0.20 m > the 0.15 m jumpable height)
     assert box["max_height_error_m"] <= 0.05
+    assert box["open_crossings"] == 0  # no free lane through it
 
 
 def test_window_sill_posts_and_upper_bar_are_recovered(window_ahead):

@@ -35,6 +35,32 @@ def centre_under(grid: GridSpec, solid: Solid) -> np.ndarray:
     return solid.contains_xy(X, Y, margin_m=-1e-6)
 
 
+def open_crossings(maps: TerrainMaps, solid: Solid, step_m: float | None = None) -> int:
+    """How many straight crossings of the solid's footprint run on FREE cells only.
+
+    Crossings are segments across the footprint along its two axes, every half cell (strictly
+    inside it); each is sampled every quarter cell and looked up in the occupancy map. An obstacle the planner
+    cannot pass has none (a wall with a hole, or a box with a free lane through it, has some).
+    """
+    g = maps.grid
+    step = step_m or g.resolution_m / 2
+    c, s = np.cos(solid.yaw_rad), np.sin(solid.yaw_rad)
+    ax = (np.array([c, s]), np.array([-s, c]))
+    hx, hy = solid.half_size_m[0], solid.half_size_m[1]
+    free = maps.free()
+    n_open = 0
+    for along, across, h_al, h_ac in ((ax[0], ax[1], hx, hy), (ax[1], ax[0], hy, hx)):
+        for off in np.arange(-h_ac + step / 2, h_ac, step):  # lines strictly inside the footprint
+            t = np.arange(-h_al, h_al + 1e-9, g.resolution_m / 4)
+            pts = np.array(solid.center_m[:2]) + off * across + t[:, None] * along
+            inside = g.contains(pts[:, 0], pts[:, 1])
+            if not inside.all():
+                continue
+            r, cc = g.cell_of(pts[:, 0], pts[:, 1])
+            n_open += bool(free[r, cc].all())
+    return n_open
+
+
 @dataclass(frozen=True)
 class TruthMaps:
     """Exact per-cell height and clearance of a world ([m]; clearance inf where none)."""
@@ -70,7 +96,8 @@ def compare_to_world(maps: TerrainMaps, world: World, height_tol_m: float = 0.05
     """Scores of a scanned map against the world it was scanned in.
 
     * per box: cells whose centre is under it, how many are OCCUPIED / FREE / UNKNOWN, the
-      largest height error on its observed cells;
+      largest height error on its observed cells, and its :func:`open_crossings` (thin walls
+      whose cells straddle the footprint's edges are judged by these);
     * per window: its lower-bar cells (height = sill, clearance = head), post cells
       (OCCUPIED), and the opening as :meth:`TerrainMaps.opening_near` reads it at five points
       across it (height = sill, clearance = head), each with the largest error;
@@ -97,6 +124,7 @@ def compare_to_world(maps: TerrainMaps, world: World, height_tol_m: float = 0.05
             "occupied": int((under & maps.occupied()).sum()), "free": int((under & maps.free()).sum()),
             "unknown": int((under & ~known).sum()), "max_height_error_m": float(err.max()) if err.size else float("nan"),
             "height_ok": bool(err.size and err.max() <= height_tol_m), "should_be_occupied": b.height_m > jump,
+            "open_crossings": open_crossings(maps, s),
         })
     for w in world.windows:
         parts = {s.name.removeprefix(f"{w.name}_"): s for s in w.solids()}
