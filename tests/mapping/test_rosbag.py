@@ -152,3 +152,26 @@ def test_organized_cloud_with_padding_and_nan_pixels():
     msg.fields = fields[1:]
     with pytest.raises(ParameterError, match=r"no field\(s\) \['x'\]"):
         cloud_points(msg)
+
+
+def test_static_transform_chains_through_tf_static():
+    """base_link -> camera_link -> camera_depth_optical_frame (the RealSense convention: optical
+    z forward, x right, y down), composed; unrelated frames are not connected."""
+    from types import SimpleNamespace as NS
+
+    from jumpnav.mapping.rosbag_io import _static_tree, static_transform
+
+    def tf(parent, child, t, q):
+        return NS(header=NS(frame_id=parent), child_frame_id=child,
+                  transform=NS(translation=NS(x=t[0], y=t[1], z=t[2]), rotation=NS(x=q[0], y=q[1], z=q[2], w=q[3])))
+
+    q_opt = Rotation.from_matrix(np.array([[0, 0, 1], [-1, 0, 0], [0, -1, 0]], dtype=float)).as_quat()
+    tree = _static_tree([NS(transforms=[tf("base_link", "camera_link", [0.2, 0.0, 0.05], [0, 0, 0, 1])]),
+                         NS(transforms=[tf("camera_link", "camera_depth_optical_frame", [0.0, 0.015, 0.0], q_opt),
+                                        tf("map", "other", [1, 2, 3], [0, 0, 0, 1])])])
+    T = static_transform(tree, "base_link", "camera_depth_optical_frame")
+    # a point 1 m along the optical axis is 1 m ahead of the camera
+    p = T @ np.array([0.0, 0.0, 1.0, 1.0])
+    np.testing.assert_allclose(p[:3], [1.2, 0.015, 0.05], atol=1e-12)
+    assert static_transform(tree, "base_link", "other") is None
+    np.testing.assert_allclose(static_transform(tree, "camera_link", "camera_link"), np.eye(4))
