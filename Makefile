@@ -11,7 +11,7 @@ PIP    := $(PY) -m pip
 $(VENV)/.installed: pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PIP) install --quiet --upgrade pip
-	$(PIP) install --quiet -e '.[test,bench]'
+	$(PIP) install --quiet -e '.[test]'
 	touch $@
 
 demo: $(VENV)/.installed
@@ -21,6 +21,7 @@ test: $(VENV)/.installed
 	$(PY) -m pytest -q
 
 bench: $(VENV)/.installed
+	$(PIP) install --quiet -e '.[test,bench]'
 	$(PY) -m benchmarks.run_all
 
 clean:
