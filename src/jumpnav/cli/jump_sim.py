@@ -149,7 +149,10 @@ def _robustness(args) -> int:
     rep = run_robustness(params, reference, trials=args.trials, seed=args.seed, progress=progress)
     out = rep.to_dict()
     out["payload_kg"] = params.payload.mass_kg
-    (args.dir / ROBUSTNESS_FILE).write_text(json.dumps(out, indent=2))
+    per_trial = [{"perturbation": r.perturbation, "success": r.success, "failures": list(r.failures),
+                  "min_bar_clearance_m": r.min_bar_clearance_m, "max_pitch_deg": r.max_pitch_deg,
+                  "first_contacts": r.contacts_first_s} for r in rep.results]
+    (args.dir / ROBUSTNESS_FILE).write_text(json.dumps(dict(out, per_trial=per_trial), indent=2))
     if args.json:
         emit_json(out)
     else:
