@@ -159,7 +159,7 @@ def main() -> int:
         lines.append(f"| {params.payload.mass_kg:g} | {mh.max_sill_m if mh.max_sill_m is not None else 'none'} | "
                      f"{paper_val} | {mh.solves} | {mh.time_s:.0f} |")
     lines += ["", "The optimizer's figure is what the planar model allows under the torque-speed curve; the paper's "
-                  "figures are what the real robot did. The planar model has no current or thermal limit beyond the torque-speed curve, rigid legs and perfect contact, and every sill here is cleared with the torques at the curve (ratio 1.0): these are upper bounds. Whether the 3D robot in MuJoCo follows is the simulation "
+                  "figures are what the real robot did. The planar model has no current or thermal limit beyond the torque-speed curve, rigid legs and perfect contact, and the solved cases drive the torques up to the curve (ratios 0.96-1.00 in the cases table): these heights are upper bounds. Whether the 3D robot in MuJoCo follows is the simulation "
                   "benchmark's question (`jump simulate`).", ""]
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text("\n".join(lines) + "\n")

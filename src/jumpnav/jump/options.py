@@ -26,6 +26,8 @@ class CostWeights:
         time_phase1, time_phase2: P_1, P_2 on the durations of phases 1 and 2 [1/s].
         delta: P_delta on the phase-2 contact relaxation delta, per node [1/m].
         box: weight of the bounding-box size sum w^2 + h^2 (eq. 13), per node [1/m^2].
+        regularization: on the convex weights gamma (towards 1/4) and the OBCA duals, whose
+            solutions are not unique (flat directions) [-]; 0 disables it.
     """
 
     final_q: float = 20.0
@@ -38,6 +40,7 @@ class CostWeights:
     time_phase2: float = 10.0
     delta: float = 1e3
     box: float = 0.05
+    regularization: float = 0.0
 
     def __post_init__(self):
         for f in fields(self):

@@ -195,7 +195,7 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
     cost: dict[str, ca.SX] = {k: ca.SX(0) for k in
                               ("final_configuration", "joint_speed", "joint_acceleration", "acceleration_smoothness",
                                "contact_force", "torque", "phase_time", "contact_relaxation",
-                               "bounding_box")}
+                               "bounding_box", "regularization")}
     p = ca.SX.sym("window", 4 * N_OBSTACLES + 3)
     rects = [p[4 * k:4 * k + 4] for k in range(N_OBSTACLES)]  # xmin, xmax, zmin, zmax
     x_obs = p[4 * N_OBSTACLES]
@@ -411,6 +411,9 @@ def _add_bounding_box_and_obca(L, C, cost, model, q, i, nn, hull, rects, d_safe,
                                      cj[1] + hj / 2 - hx[:, 1].max(), hx[:, 1].min() - (cj[1] - hj / 2)),
               0.0, np.inf)
         cost["bounding_box"] += opt.weights.box * (wj**2 + hj**2)
+        if opt.weights.regularization > 0:
+            cost["regularization"] += opt.weights.regularization * (
+                ca.sumsqr(gam[:, j] - 0.25) + ca.sumsqr(lam[:, j]) + ca.sumsqr(mu[:, j]))
         for k, r in enumerate(rects):
             lk = lam[4 * k:4 * k + 4, j]
             mk = mu[4 * k:4 * k + 4, j]
