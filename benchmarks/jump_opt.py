@@ -12,7 +12,6 @@ Peers measured in the same run:
 
 from __future__ import annotations
 
-import math
 import os
 import statistics
 import sys

@@ -17,7 +17,7 @@ import numpy as np
 
 from jumpnav.jump.geometry import rot
 from jumpnav.jump.phases import FEET, PHASES
-from jumpnav.jump.problem import BOX_FACES, BOX_VERTICES, N_OBSTACLES, JumpProblem
+from jumpnav.jump.problem import BOX_VERTICES, N_OBSTACLES, JumpProblem
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import GRAVITY_M_S2
 
@@ -37,7 +37,8 @@ def ballistic_guess(prob: JumpProblem, window: Window) -> np.ndarray:
     q0 = prob.q_stand
     z0 = q0[1]
     top = prob.outline.top_m
-    tuck_drop = 0.209 * math.cos(TUCK_HIP_RAD) + 0.195 * math.cos(TUCK_HIP_RAD + TUCK_KNEE_RAD)
+    lp = model.lumped
+    tuck_drop = lp.l_thigh_m * math.cos(TUCK_HIP_RAD) + lp.l_shank_m * math.cos(TUCK_HIP_RAD + TUCK_KNEE_RAD)
     margin = opt.clearance_m + opt.link_radius_m + 0.03
     z_lo = window.sill_m + abs(tuck_drop) + margin + 0.03
     z_hi = (window.head_m - top - margin) if window.has_head else z_lo + 0.2
