@@ -1,0 +1,202 @@
+"""Jump selection and its cache: a jump is used only after it was optimized and then verified in
+MuJoCo (paper §IV and §VI-A; issue 7).
+
+A cached jump optimized for a window (sill s, overhead h, bar depth d) clears any window with a
+sill <= s, an overhead >= h and a depth <= d at the same distance from the take-off point: its
+flight stays outside the larger bars. :meth:`JumpLibrary.select` picks the lowest such verified
+jump for a measured window (the measurement padded by ``sill_margin_m`` / ``head_margin_m``
+for map error); when none exists it optimizes one for the window and verifies it in MuJoCo
+(both through callables, so that this module depends on no solver), then caches the result on
+disk, a success as well as a failure. A failure also rules out every harder window (higher sill,
+lower overhead, deeper bar): the robot never tries a jump that could not be made, and the
+navigator marks such an obstacle as untraversable for the global planner.
+
+Cache layout (``cache_dir``): ``index.json`` (a list of entries) and one folder per optimized
+jump holding what the optimizer wrote (``trajectory.npz``, ``summary.json``, ...).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from jumpnav.errors import JumpnavError, ParameterError
+
+NO_OVERHEAD_HEAD_M = 1.20  # overhead used for a jump when nothing is above the bar [m]
+
+
+@dataclass(frozen=True)
+class JumpRequest:
+    """A window to optimize a jump for: sill_m (top of the lower bar), head_m (underside of the
+    upper bar), depth_m (bar thickness along travel), payload_kg — metres and kg."""
+
+    sill_m: float
+    head_m: float
+    depth_m: float
+    payload_kg: float
+
+    def __post_init__(self):
+        for k in ("sill_m", "head_m", "depth_m", "payload_kg"):
+            v = getattr(self, k)
+            if not math.isfinite(v) or v < 0:
+                raise ParameterError(f"JumpRequest.{k} must be finite and >= 0, got {v}")
+        if self.head_m <= self.sill_m:
+            raise ParameterError(f"JumpRequest.head_m ({self.head_m}) must exceed sill_m ({self.sill_m})")
+
+    def key(self) -> str:
+        return f"s{self.sill_m:.3f}_h{self.head_m:.3f}_d{self.depth_m:.3f}_p{self.payload_kg:.2f}"
+
+
+@dataclass(frozen=True)
+class JumpEntry:
+    """One optimized jump. ``verified``: it cleared in MuJoCo with no window contact and landed
+    upright; ``bar_near_x_m`` / ``bar_far_x_m``: the lower bar's faces along travel, measured from
+    the robot's start (the trunk's x at take-off) [m]; ``landing_x_m``: the trunk's x after landing;
+    ``directory``: the optimizer's output folder (relative to the cache); ``reason``: why not
+    verified."""
+
+    sill_m: float
+    head_m: float
+    depth_m: float
+    payload_kg: float
+    verified: bool
+    bar_near_x_m: float = float("nan")
+    bar_far_x_m: float = float("nan")
+    landing_x_m: float = float("nan")
+    directory: str = ""
+    reason: str = ""
+    details: dict = field(default_factory=dict)
+
+    def clears(self, sill_m: float, head_m: float, depth_m: float) -> bool:
+        return self.sill_m >= sill_m - 1e-9 and self.head_m <= head_m + 1e-9 and self.depth_m >= depth_m - 1e-9
+
+    def harder_than_failed(self, req: JumpRequest) -> bool:
+        """A failed entry rules out ``req`` when req is at least as hard."""
+        return (not self.verified and req.sill_m >= self.sill_m - 1e-9 and req.head_m <= self.head_m + 1e-9
+                and req.depth_m >= self.depth_m - 1e-9 and abs(req.payload_kg - self.payload_kg) < 1e-6)
+
+
+# optimizer(request, out_dir) -> dict with bar_near_x_m, bar_far_x_m, landing_x_m (raises
+# JumpnavError when the optimization fails); verifier(out_dir, payload_kg) -> (ok, reason, details)
+Optimizer = Callable[[JumpRequest, Path], dict]
+Verifier = Callable[[Path, float], tuple[bool, str, dict]]
+
+
+@dataclass(frozen=True)
+class JumpLibraryConfig:
+    """sill_margin_m: added to the measured sill [m]; head_margin_m: taken off the measured
+    overhead [m]; round_m: requests are rounded outward to this step [m], so neighbouring
+    measurements share a jump; min_depth_m: the smallest bar depth optimized for [m]."""
+
+    sill_margin_m: float = 0.02
+    head_margin_m: float = 0.03
+    round_m: float = 0.01
+    min_depth_m: float = 0.05
+
+    def __post_init__(self):
+        for k, v in asdict(self).items():
+            if not (math.isfinite(v) and v >= 0):
+                raise ParameterError(f"JumpLibraryConfig.{k} must be finite and >= 0, got {v}")
+
+
+class JumpLibrary:
+    """Verified jumps on disk; :meth:`select` returns one for a measured window, or None."""
+
+    def __init__(self, cache_dir: Path, payload_kg: float, optimizer: Optimizer | None = None,
+                 verifier: Verifier | None = None, cfg: JumpLibraryConfig | None = None,
+                 progress: Callable[[str], None] | None = None):
+        self.cache_dir = Path(cache_dir)
+        self.payload_kg = float(payload_kg)
+        self.optimizer = optimizer
+        self.verifier = verifier
+        self.cfg = cfg or JumpLibraryConfig()
+        self.progress = progress or (lambda msg: None)
+        self.entries: list[JumpEntry] = self._load()
+
+    # -- the cache ------------------------------------------------------------------------
+    def _index(self) -> Path:
+        return self.cache_dir / "index.json"
+
+    def _load(self) -> list[JumpEntry]:
+        if not self._index().exists():
+            return []
+        try:
+            raw = json.loads(self._index().read_text())
+            return [JumpEntry(**e) for e in raw]
+        except (json.JSONDecodeError, TypeError) as e:
+            raise ParameterError(f"jump cache {self._index()} is unreadable: {e}") from None
+
+    def _save(self) -> None:
+        self.cache_dir.mkdir(parents=True, exist_ok=True)
+        tmp = self._index().with_suffix(".tmp")
+        tmp.write_text(json.dumps([asdict(e) for e in self.entries], indent=1))
+        tmp.replace(self._index())
+
+    def add(self, entry: JumpEntry) -> None:
+        self.entries.append(entry)
+        self._save()
+
+    # -- selection ------------------------------------------------------------------------
+    def request_for(self, sill_m: float, depth_m: float, clearance_m: float) -> JumpRequest:
+        """The padded, rounded window a jump is optimized for, from a measured one."""
+        c = self.cfg
+        step = c.round_m if c.round_m > 0 else 1e-3
+        sill = math.ceil((sill_m + c.sill_margin_m) / step - 1e-9) * step
+        if clearance_m is None or not math.isfinite(clearance_m):
+            head = NO_OVERHEAD_HEAD_M
+        else:
+            head = math.floor((clearance_m - c.head_margin_m) / step + 1e-9) * step
+        depth = max(c.min_depth_m, math.ceil(depth_m / step - 1e-9) * step)
+        return JumpRequest(round(sill, 4), round(max(head, sill + 1e-3), 4), round(depth, 4), self.payload_kg)
+
+    def lookup(self, req: JumpRequest) -> JumpEntry | None:
+        ok = [e for e in self.entries if e.verified and abs(e.payload_kg - req.payload_kg) < 1e-6
+              and e.clears(req.sill_m, req.head_m, req.depth_m)]
+        return min(ok, key=lambda e: (e.sill_m, -e.head_m, e.depth_m)) if ok else None
+
+    def ruled_out(self, req: JumpRequest) -> JumpEntry | None:
+        for e in self.entries:
+            if e.harder_than_failed(req):
+                return e
+        return None
+
+    def select(self, sill_m: float, depth_m: float, clearance_m: float) -> JumpEntry | None:
+        """A verified jump for the measured window, optimizing and verifying one if needed."""
+        if clearance_m is not None and math.isfinite(clearance_m) and clearance_m <= sill_m:
+            return None
+        req = self.request_for(sill_m, depth_m, clearance_m)
+        if req.head_m <= req.sill_m + 0.05:
+            return None
+        hit = self.lookup(req)
+        if hit is not None:
+            return hit
+        if self.ruled_out(req) is not None:
+            return None
+        if self.optimizer is None or self.verifier is None:
+            return None
+        return self._make(req)
+
+    def _make(self, req: JumpRequest) -> JumpEntry | None:
+        out = self.cache_dir / req.key()
+        self.progress(f"optimizing a jump: sill {req.sill_m:.2f} m, head {req.head_m:.2f} m, "
+                      f"depth {req.depth_m:.2f} m, payload {req.payload_kg:.2f} kg")
+        base = dict(sill_m=req.sill_m, head_m=req.head_m, depth_m=req.depth_m, payload_kg=req.payload_kg,
+                    directory=req.key())
+        try:
+            geo = self.optimizer(req, out)
+        except JumpnavError as e:
+            entry = JumpEntry(**base, verified=False, reason=f"optimization failed: {e}")
+            self.add(entry)
+            self.progress(f"  no jump: {entry.reason}")
+            return None
+        self.progress("  verifying it in MuJoCo")
+        ok, reason, details = self.verifier(out, req.payload_kg)
+        entry = JumpEntry(**base, verified=bool(ok), bar_near_x_m=float(geo["bar_near_x_m"]),
+                          bar_far_x_m=float(geo["bar_far_x_m"]), landing_x_m=float(geo["landing_x_m"]),
+                          reason="" if ok else f"verification failed: {reason}", details=details)
+        self.add(entry)
+        self.progress("  verified" if ok else f"  rejected: {entry.reason}")
+        return entry if ok else None

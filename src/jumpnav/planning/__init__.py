@@ -1,0 +1,1 @@
+"""Planning: A* global planner on the occupancy grid, waypoint selection, local planner (QP)."""

@@ -1,0 +1,236 @@
+"""Local planner for walking (paper §V-D): collocation on a double integrator, solved by OSQP.
+
+State per node k = 0..N-1: position p_k = (x, y, yaw) and rate v_k; input a_k (accelerations).
+Trapezoidal collocation over ``horizon_s`` with N nodes (paper: 30 nodes over 1 s):
+
+    p_{k+1} = p_k + h/2 (v_k + v_{k+1}),    v_{k+1} = v_k + h/2 (a_k + a_{k+1}),   h = T/(N-1)
+
+Cost (named terms, see :attr:`LocalPlanner.cost_weights`): ``terminal_position`` |p_xy,N - wp|^2,
+``terminal_yaw`` (yaw_N - yaw_des)^2, ``accel`` sum |a_k|^2 h, ``velocity`` sum |v_k|^2 h (small
+regularizers that make the solution unique and smooth).
+
+Constraints: initial state p_0, v_0 = the measured state; the walking speed limits in the body
+frame, |vx_body| <= vx_max (forward and backward bounds), |vy_body| <= vy_max, |yaw rate| <= w_max,
+at every node after the first; accelerations |a| <= a_max. The body-frame limits rotate with the
+yaw; they are linearized about the previous solution's yaw trajectory (a QP built once, whose
+matrix values are updated each solve, OSQP warm-started from the previous solution).
+
+The output for the walking controller is the rate at node 1 (the first node the plan can
+change), in the body frame: vx, vy [m/s], yaw rate [rad/s].
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import osqp
+from scipy import sparse
+
+from jumpnav.errors import ParameterError, SolveError
+
+
+@dataclass(frozen=True)
+class LocalPlannerConfig:
+    """nodes: collocation nodes; horizon_s [s]; vx_forward_max_mps / vx_backward_max_mps /
+    vy_max_mps [m/s] body-frame speed limits; yaw_rate_max_rps [rad/s]; accel_max_mps2 [m/s^2];
+    yaw_accel_max_rps2 [rad/s^2]; w_*: cost weights."""
+
+    nodes: int = 30
+    horizon_s: float = 1.0
+    vx_forward_max_mps: float = 0.6
+    vx_backward_max_mps: float = 0.3
+    vy_max_mps: float = 0.25
+    yaw_rate_max_rps: float = 1.0
+    accel_max_mps2: float = 1.0
+    yaw_accel_max_rps2: float = 3.0
+    w_terminal_position: float = 100.0
+    w_terminal_yaw: float = 20.0
+    w_accel: float = 0.05
+    w_velocity: float = 0.2
+
+    def __post_init__(self):
+        if not (isinstance(self.nodes, int) and self.nodes >= 3):
+            raise ParameterError(f"LocalPlannerConfig.nodes must be an int >= 3, got {self.nodes!r}")
+        for k, v in self.__dict__.items():
+            if k != "nodes" and not (math.isfinite(v) and v > 0):
+                raise ParameterError(f"LocalPlannerConfig.{k} must be finite and > 0, got {v}")
+
+
+@dataclass(frozen=True)
+class LocalPlan:
+    """Commands and the planned trajectory. ``vx_mps``, ``vy_mps``: body-frame speed command;
+    ``yaw_rate_rps``; ``p`` (N, 3) and ``v`` (N, 3) planned world positions/rates; ``t`` (N,);
+    ``solve_time_s``; ``status`` (OSQP's)."""
+
+    vx_mps: float
+    vy_mps: float
+    yaw_rate_rps: float
+    t: np.ndarray
+    p: np.ndarray
+    v: np.ndarray
+    solve_time_s: float
+    status: str
+
+
+def wrap_angle(a):
+    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+
+
+class LocalPlanner:
+    """The QP, built once (:meth:`__init__`), re-solved by :meth:`solve` with new data."""
+
+    def __init__(self, cfg: LocalPlannerConfig | None = None):
+        self.cfg = c = cfg or LocalPlannerConfig()
+        n = c.nodes
+        self.h = c.horizon_s / (n - 1)
+        self.cost_weights = {"terminal_position": c.w_terminal_position, "terminal_yaw": c.w_terminal_yaw,
+                             "accel": c.w_accel, "velocity": c.w_velocity}
+        # variable layout: z = [p (n*3), v (n*3), a (n*3)]
+        self.nz = 9 * n
+        self._ip = lambda k, j: 3 * k + j
+        self._iv = lambda k, j: 3 * n + 3 * k + j
+        self._ia = lambda k, j: 6 * n + 3 * k + j
+        self._build()
+        self._yaw_guess = np.zeros(n)
+        self._last = None
+
+    # -- building -------------------------------------------------------------------------
+    def _build(self) -> None:
+        c, n, h = self.cfg, self.cfg.nodes, self.h
+        rows, cols, vals = [], [], []
+        lo, hi = [], []
+        r = 0
+
+        def add(entries, lb, ub):
+            nonlocal r
+            for col, val in entries:
+                rows.append(r)
+                cols.append(col)
+                vals.append(val)
+            lo.append(lb)
+            hi.append(ub)
+            r += 1
+
+        # initial state (6 rows), bounds updated per solve
+        self._row_init = r
+        for j in range(3):
+            add([(self._ip(0, j), 1.0)], 0.0, 0.0)
+        for j in range(3):
+            add([(self._iv(0, j), 1.0)], 0.0, 0.0)
+        # dynamics (trapezoidal collocation)
+        for k in range(n - 1):
+            for j in range(3):
+                add([(self._ip(k + 1, j), 1.0), (self._ip(k, j), -1.0),
+                     (self._iv(k, j), -h / 2), (self._iv(k + 1, j), -h / 2)], 0.0, 0.0)
+                add([(self._iv(k + 1, j), 1.0), (self._iv(k, j), -1.0),
+                     (self._ia(k, j), -h / 2), (self._ia(k + 1, j), -h / 2)], 0.0, 0.0)
+        # body-frame speed limits, nodes 1..n-1: [cos, sin] . v_xy and [-sin, cos] . v_xy
+        self._row_speed = r
+        self._speed_val_idx = []  # positions in vals of the 4 yaw-dependent coefficients per node
+        for k in range(1, n):
+            i0 = len(vals)
+            add([(self._iv(k, 0), 1.0), (self._iv(k, 1), 0.0)], -c.vx_backward_max_mps, c.vx_forward_max_mps)
+            add([(self._iv(k, 0), 0.0), (self._iv(k, 1), 1.0)], -c.vy_max_mps, c.vy_max_mps)
+            add([(self._iv(k, 2), 1.0)], -c.yaw_rate_max_rps, c.yaw_rate_max_rps)
+            self._speed_val_idx.append(i0)
+        # acceleration bounds
+        for k in range(n):
+            for j in range(3):
+                amax = c.yaw_accel_max_rps2 if j == 2 else c.accel_max_mps2
+                add([(self._ia(k, j), 1.0)], -amax, amax)
+        # CSC data order of our triplets (explicit zeros kept), to update the values later
+        order = sparse.csc_matrix((np.arange(1, len(vals) + 1, dtype=float), (rows, cols)), shape=(r, self.nz))
+        self._csc_pos = order.data.astype(int) - 1
+        self._A_vals = np.array(vals)
+        A = order.copy()
+        A.data = self._A_vals[self._csc_pos]
+        self._l = np.array(lo)
+        self._u = np.array(hi)
+        # cost: P (upper triangular) and q
+        w = self.cost_weights
+        pdiag = np.zeros(self.nz)
+        for k in range(n):
+            wk = h * (0.5 if k in (0, n - 1) else 1.0)
+            for j in range(3):
+                pdiag[self._ia(k, j)] += 2 * w["accel"] * wk
+                pdiag[self._iv(k, j)] += 2 * w["velocity"] * wk
+        pdiag[self._ip(n - 1, 0)] += 2 * w["terminal_position"]
+        pdiag[self._ip(n - 1, 1)] += 2 * w["terminal_position"]
+        pdiag[self._ip(n - 1, 2)] += 2 * w["terminal_yaw"]
+        self._P = sparse.triu(sparse.diags(pdiag), format="csc")
+        self._q = np.zeros(self.nz)
+        self._solver = osqp.OSQP()
+        self._solver.setup(self._P, self._q, A, self._l, self._u, warm_starting=True, verbose=False,
+                           eps_abs=1e-4, eps_rel=1e-4, polishing=False, max_iter=4000)
+
+    # -- solving --------------------------------------------------------------------------
+    def clip_velocity(self, v_body: np.ndarray) -> np.ndarray:
+        c = self.cfg
+        return np.array([np.clip(v_body[0], -c.vx_backward_max_mps, c.vx_forward_max_mps),
+                         np.clip(v_body[1], -c.vy_max_mps, c.vy_max_mps),
+                         np.clip(v_body[2], -c.yaw_rate_max_rps, c.yaw_rate_max_rps)])
+
+    def solve(self, pose, rate_body, waypoint_xy, yaw_des) -> LocalPlan:
+        """pose = (x, y, yaw) [m, rad] world; rate_body = (vx, vy, yaw rate) body frame;
+        waypoint_xy [m]; yaw_des [rad]. Raises :class:`SolveError` when OSQP fails."""
+        c, n = self.cfg, self.cfg.nodes
+        pose = np.asarray(pose, dtype=float)
+        if pose.shape != (3,) or not np.all(np.isfinite(pose)):
+            raise ParameterError(f"pose must be 3 finite numbers (x, y, yaw), got {pose}")
+        wp = np.asarray(waypoint_xy, dtype=float)
+        if wp.shape != (2,) or not np.all(np.isfinite(wp)) or not math.isfinite(yaw_des):
+            raise ParameterError(f"waypoint must be 2 finite numbers and yaw_des finite, got {wp}, {yaw_des}")
+        vb = self.clip_velocity(np.asarray(rate_body, dtype=float))
+        cy, sy = math.cos(pose[2]), math.sin(pose[2])
+        v0 = np.array([cy * vb[0] - sy * vb[1], sy * vb[0] + cy * vb[1], vb[2]])
+        # yaw expressed continuously from the current yaw
+        yaw_goal = pose[2] + float(wrap_angle(yaw_des - pose[2]))
+        # initial state
+        self._l[self._row_init:self._row_init + 3] = pose
+        self._u[self._row_init:self._row_init + 3] = pose
+        self._l[self._row_init + 3:self._row_init + 6] = v0
+        self._u[self._row_init + 3:self._row_init + 6] = v0
+        # linearize the body-frame limits about the yaw guess (previous plan, shifted)
+        if self._last is not None:
+            yg = self._yaw_guess - self._yaw_guess[0] + pose[2]
+        else:
+            yg = np.linspace(pose[2], yaw_goal, n)
+        for k in range(1, n):
+            i0 = self._speed_val_idx[k - 1]
+            ck, sk = math.cos(yg[k]), math.sin(yg[k])
+            self._A_vals[i0:i0 + 4] = [ck, sk, -sk, ck]
+        w = self.cost_weights
+        self._q[:] = 0.0
+        self._q[self._ip(n - 1, 0)] = -2 * w["terminal_position"] * wp[0]
+        self._q[self._ip(n - 1, 1)] = -2 * w["terminal_position"] * wp[1]
+        self._q[self._ip(n - 1, 2)] = -2 * w["terminal_yaw"] * yaw_goal
+        t0 = time.perf_counter()
+        self._solver.update(q=self._q, l=self._l, u=self._u, Ax=self._A_vals[self._csc_pos])
+        if self._last is not None:
+            z0 = self._last.copy()
+            z0[: 3 * n] += np.tile(pose - self._last[:3], n)  # shift the previous plan to the new start
+            self._solver.warm_start(x=z0)
+        res = self._solver.solve(raise_error=False)
+        dt = time.perf_counter() - t0
+        status = res.info.status
+        if res.x is None or not np.all(np.isfinite(res.x)) or status not in ("solved", "solved inaccurate"):
+            self._last = None
+            raise SolveError(f"local planner QP failed: {status}", status=str(status))
+        z = res.x
+        self._last = z.copy()
+        P = z[: 3 * n].reshape(n, 3)
+        V = z[3 * n: 6 * n].reshape(n, 3)
+        self._yaw_guess = P[:, 2].copy()
+        v1 = V[1]
+        cy1, sy1 = math.cos(pose[2]), math.sin(pose[2])
+        vx = cy1 * v1[0] + sy1 * v1[1]
+        vy = -sy1 * v1[0] + cy1 * v1[1]
+        cmd = self.clip_velocity(np.array([vx, vy, v1[2]]))
+        return LocalPlan(float(cmd[0]), float(cmd[1]), float(cmd[2]), np.arange(n) * self.h, P, V, dt, str(status))
+
+    def reset(self) -> None:
+        """Forget the warm start (after a jump, the previous plan means nothing)."""
+        self._last = None

@@ -1,0 +1,81 @@
+"""Jump selection: cached verified jumps, on-demand optimization + verification, failures cached."""
+
+import json
+
+import pytest
+
+from jumpnav.behavior.jump_library import JumpLibrary, JumpRequest
+from jumpnav.errors import SolveError
+
+GEO = {"bar_near_x_m": 0.40, "bar_far_x_m": 0.45, "landing_x_m": 0.9}
+
+
+class Fake:
+    """Optimizer that fails above a max sill; verifier that rejects everything when bad_head is set."""
+
+    def __init__(self, max_sill=0.16, bad_head=None):
+        self.max_sill, self.bad_head, self.calls = max_sill, bad_head, []
+
+    def optimize(self, req: JumpRequest, out):
+        self.calls.append(("opt", req))
+        if req.sill_m > self.max_sill:
+            raise SolveError("infeasible", status="Infeasible_Problem_Detected")
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "summary.json").write_text(json.dumps({"success": True}))
+        return GEO
+
+    def verify(self, out, payload):
+        self.calls.append(("verify", out))
+        if self.bad_head is not None:
+            return False, "window contact", {"contacts": 3}
+        return True, "", {}
+
+
+def test_request_is_padded_and_rounded(tmp_path):
+    lib = JumpLibrary(tmp_path, 2.25)
+    r = lib.request_for(0.131, 0.05, 0.604)
+    assert r.sill_m == pytest.approx(0.16) and r.head_m == pytest.approx(0.57) and r.depth_m == pytest.approx(0.05)
+    assert lib.request_for(0.13, 0.01, float("inf")).head_m == pytest.approx(1.2)
+
+
+def test_optimize_verify_cache_and_reuse(tmp_path):
+    f = Fake()
+    lib = JumpLibrary(tmp_path, 2.25, f.optimize, f.verify)
+    e = lib.select(0.13, 0.05, 0.60)
+    assert e is not None and e.verified and e.sill_m == pytest.approx(0.15)
+    assert [c[0] for c in f.calls] == ["opt", "verify"]
+    # a lower window reuses it, from a fresh library reading the disk cache
+    f2 = Fake()
+    lib2 = JumpLibrary(tmp_path, 2.25, f2.optimize, f2.verify)
+    assert lib2.select(0.10, 0.05, 0.65) == e
+    assert f2.calls == []
+    # another payload does not reuse it
+    lib3 = JumpLibrary(tmp_path, 0.0, f2.optimize, f2.verify)
+    assert lib3.select(0.10, 0.05, 0.65).payload_kg == 0.0
+
+
+def test_too_high_is_none_and_failure_rules_out_harder(tmp_path):
+    f = Fake(max_sill=0.16)
+    lib = JumpLibrary(tmp_path, 2.25, f.optimize, f.verify)
+    assert lib.select(0.20, 0.05, 0.60) is None
+    n = len(f.calls)
+    assert lib.select(0.25, 0.05, 0.55) is None      # harder than a failure: not even tried
+    assert len(f.calls) == n
+    assert not lib.entries[0].verified and "optimization failed" in lib.entries[0].reason
+    assert lib.select(0.10, 0.05, 0.60) is not None  # an easier one is still tried
+
+
+def test_verification_failure_is_not_used(tmp_path):
+    f = Fake(bad_head=0.57)
+    lib = JumpLibrary(tmp_path, 2.25, f.optimize, f.verify)
+    assert lib.select(0.13, 0.05, 0.60) is None
+    assert "verification failed" in lib.entries[0].reason
+    assert lib.lookup(lib.request_for(0.13, 0.05, 0.60)) is None
+
+
+def test_head_below_sill_is_none(tmp_path):
+    f = Fake()
+    lib = JumpLibrary(tmp_path, 2.25, f.optimize, f.verify)
+    assert lib.select(0.13, 0.05, 0.12) is None
+    assert lib.select(0.13, 0.05, 0.20) is None  # no room for the robot above the sill
+    assert f.calls == []
