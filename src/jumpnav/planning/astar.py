@@ -41,22 +41,31 @@ def _octile(r0: int, c0: int, r1: int, c1: int) -> float:
     return (hi - lo) + 1.4142135623730951 * lo
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, boundscheck=False, error_model="numpy")
 def _astar_kernel(blocked: np.ndarray, start: int, goal: int):
-    """Returns (parent array, g cost of goal or inf). ``blocked`` is uint8 (H, W), C-contiguous."""
+    """A* on a grid padded with one ring of blocked cells (so no bounds checks are needed).
+
+    ``blocked`` uint8 (H, W) C-contiguous, padded; start/goal flat indices into it. Returns
+    (parent array, g cost of the goal or inf). Heap keys are f - 1e-9 g: ties in f are broken
+    towards deeper nodes (fewer expansions on open ground), which changes the order only of keys
+    closer than 1e-6 cells and so the cost by less than that.
+    """
     h, w = blocked.shape
     n = h * w
     flat = blocked.ravel()
     g = np.full(n, np.inf)
-    parent = np.full(n, -1, dtype=np.int64)
+    parent = np.full(n, -1, dtype=np.int32)
     closed = np.zeros(n, dtype=np.uint8)
-    cap = 1024
+    cap = 4096
     heap_f = np.empty(cap)
-    heap_i = np.empty(cap, dtype=np.int64)
-    size = 0
+    heap_i = np.empty(cap, dtype=np.int32)
     gr, gc = goal // w, goal % w
+    off = np.array([-w, w, -1, 1, -w - 1, -w + 1, w - 1, w + 1])
     dr = np.array([-1, 1, 0, 0, -1, -1, 1, 1])
     dc = np.array([0, 0, -1, 1, -1, 1, -1, 1])
+    # the two orthogonal cells a diagonal move passes between
+    side_a = np.array([0, 0, 0, 0, -w, -w, w, w])
+    side_b = np.array([0, 0, 0, 0, -1, 1, -1, 1])
     cost = np.array([1.0, 1.0, 1.0, 1.0, 1.4142135623730951, 1.4142135623730951,
                      1.4142135623730951, 1.4142135623730951])
     g[start] = 0.0
@@ -64,10 +73,9 @@ def _astar_kernel(blocked: np.ndarray, start: int, goal: int):
     heap_i[0] = start
     size = 1
     while size > 0:
-        # pop the minimum
         cur = heap_i[0]
         size -= 1
-        if size > 0:
+        if size > 0:  # pop: move the last element down from the root
             lf = heap_f[size]
             li = heap_i[size]
             k = 0
@@ -90,35 +98,32 @@ def _astar_kernel(blocked: np.ndarray, start: int, goal: int):
         closed[cur] = 1
         if cur == goal:
             return parent, g[goal]
-        r, c = cur // w, cur % w
+        r = cur // w
+        c = cur - r * w
+        gcur = g[cur]
         for m in range(8):
-            nr = r + dr[m]
-            nc = c + dc[m]
-            if nr < 0 or nr >= h or nc < 0 or nc >= w:
-                continue
-            nb = nr * w + nc
+            nb = cur + off[m]
             if flat[nb] or closed[nb]:
                 continue
-            if m >= 4 and (flat[r * w + nc] or flat[nr * w + c]):
+            if m >= 4 and (flat[cur + side_a[m]] or flat[cur + side_b[m]]):
                 continue  # no corner cutting
-            ng = g[cur] + cost[m]
+            ng = gcur + cost[m]
             if ng < g[nb]:
                 g[nb] = ng
                 parent[nb] = cur
-                f = ng + _octile(nr, nc, gr, gc)
+                f = ng + _octile(r + dr[m], c + dc[m], gr, gc) - 1e-9 * ng
                 if size == cap:
                     cap *= 2
                     nf = np.empty(cap)
-                    ni = np.empty(cap, dtype=np.int64)
+                    ni = np.empty(cap, dtype=np.int32)
                     nf[:size] = heap_f[:size]
                     ni[:size] = heap_i[:size]
                     heap_f = nf
                     heap_i = ni
-                # push and sift up
-                k = size
+                k = size  # push: sift up
                 size += 1
                 while k > 0:
-                    p = (k - 1) // 2
+                    p = (k - 1) >> 1
                     if heap_f[p] > f:
                         heap_f[k] = heap_f[p]
                         heap_i[k] = heap_i[p]
@@ -160,18 +165,20 @@ def astar_grid(blocked: np.ndarray, start: tuple[int, int], goal: tuple[int, int
         raise ParameterError(f"blocked must be a non-empty 2D array, got shape {b.shape}")
     sr, sc = _check_cell("start", start, b.shape)
     gr, gc = _check_cell("goal", goal, b.shape)
-    b8 = np.ascontiguousarray(b, dtype=np.uint8)
-    if b8[sr, sc] or b8[gr, gc]:
+    if b[sr, sc] or b[gr, gc]:
         return GridPath(np.zeros((0, 2), dtype=int), math.inf)
+    b8 = np.ones((b.shape[0] + 2, b.shape[1] + 2), dtype=np.uint8)
+    b8[1:-1, 1:-1] = b
     w = b8.shape[1]
-    parent, cost = _astar_kernel(b8, sr * w + sc, gr * w + gc)
+    s_idx, g_idx = (sr + 1) * w + sc + 1, (gr + 1) * w + gc + 1
+    parent, cost = _astar_kernel(b8, s_idx, g_idx)
     if not math.isfinite(cost):
         return GridPath(np.zeros((0, 2), dtype=int), math.inf)
-    idx = [gr * w + gc]
-    while idx[-1] != sr * w + sc:
+    idx = [g_idx]
+    while idx[-1] != s_idx:
         idx.append(int(parent[idx[-1]]))
     idx = np.array(idx[::-1])
-    return GridPath(np.stack([idx // w, idx % w], axis=1), float(cost))
+    return GridPath(np.stack([idx // w - 1, idx % w - 1], axis=1), float(cost))
 
 
 def path_cost_cells(cells: np.ndarray) -> float:

@@ -9,11 +9,14 @@ Cost (named terms, see :attr:`LocalPlanner.cost_weights`): ``terminal_position``
 ``terminal_yaw`` (yaw_N - yaw_des)^2, ``accel`` sum |a_k|^2 h, ``velocity`` sum |v_k|^2 h (small
 regularizers that make the solution unique and smooth).
 
-Constraints: initial state p_0, v_0 = the measured state; the walking speed limits in the body
-frame, |vx_body| <= vx_max (forward and backward bounds), |vy_body| <= vy_max, |yaw rate| <= w_max,
-at every node after the first; accelerations |a| <= a_max. The body-frame limits rotate with the
-yaw; they are linearized about the previous solution's yaw trajectory (a QP built once, whose
-matrix values are updated each solve, OSQP warm-started from the previous solution).
+The QP is written in the body frame of the robot's current pose (start at the origin, yaw 0), so
+its matrices never change: it is built and factorized once, and each solve only updates the
+initial velocity, the waypoint (in the cost's linear term) and warm-starts from the previous
+solution. Constraints: initial state p_0 = 0, v_0 = the measured body rates; the walking speed
+limits -vx_back <= vx <= vx_fwd, |vy| <= vy_max, |yaw rate| <= w_max at every node after the
+first, in the frame of the start (the body frame turns by at most w_max x 1 s within the
+horizon, and only the command at node 1, where it has turned by 0.03 rad, is used);
+accelerations |a| <= a_max.
 
 The output for the walking controller is the rate at node 1 (the first node the plan can
 change), in the body frame: vx, vy [m/s], yaw rate [rad/s].
@@ -46,10 +49,10 @@ class LocalPlannerConfig:
     yaw_rate_max_rps: float = 1.0
     accel_max_mps2: float = 1.0
     yaw_accel_max_rps2: float = 3.0
-    w_terminal_position: float = 100.0
-    w_terminal_yaw: float = 20.0
-    w_accel: float = 0.05
-    w_velocity: float = 0.2
+    w_terminal_position: float = 10.0
+    w_terminal_yaw: float = 3.0
+    w_accel: float = 1.0
+    w_velocity: float = 0.5
 
     def __post_init__(self):
         if not (isinstance(self.nodes, int) and self.nodes >= 3):
@@ -94,8 +97,7 @@ class LocalPlanner:
         self._iv = lambda k, j: 3 * n + 3 * k + j
         self._ia = lambda k, j: 6 * n + 3 * k + j
         self._build()
-        self._yaw_guess = np.zeros(n)
-        self._last = None
+        self.iterations = 0
 
     # -- building -------------------------------------------------------------------------
     def _build(self) -> None:
@@ -127,15 +129,11 @@ class LocalPlanner:
                      (self._iv(k, j), -h / 2), (self._iv(k + 1, j), -h / 2)], 0.0, 0.0)
                 add([(self._iv(k + 1, j), 1.0), (self._iv(k, j), -1.0),
                      (self._ia(k, j), -h / 2), (self._ia(k + 1, j), -h / 2)], 0.0, 0.0)
-        # body-frame speed limits, nodes 1..n-1: [cos, sin] . v_xy and [-sin, cos] . v_xy
-        self._row_speed = r
-        self._speed_val_idx = []  # positions in vals of the 4 yaw-dependent coefficients per node
+        # speed limits in the body frame at the start, nodes 1..n-1
         for k in range(1, n):
-            i0 = len(vals)
-            add([(self._iv(k, 0), 1.0), (self._iv(k, 1), 0.0)], -c.vx_backward_max_mps, c.vx_forward_max_mps)
-            add([(self._iv(k, 0), 0.0), (self._iv(k, 1), 1.0)], -c.vy_max_mps, c.vy_max_mps)
+            add([(self._iv(k, 0), 1.0)], -c.vx_backward_max_mps, c.vx_forward_max_mps)
+            add([(self._iv(k, 1), 1.0)], -c.vy_max_mps, c.vy_max_mps)
             add([(self._iv(k, 2), 1.0)], -c.yaw_rate_max_rps, c.yaw_rate_max_rps)
-            self._speed_val_idx.append(i0)
         # acceleration bounds
         for k in range(n):
             for j in range(3):
@@ -144,9 +142,8 @@ class LocalPlanner:
         # CSC data order of our triplets (explicit zeros kept), to update the values later
         order = sparse.csc_matrix((np.arange(1, len(vals) + 1, dtype=float), (rows, cols)), shape=(r, self.nz))
         self._csc_pos = order.data.astype(int) - 1
-        self._A_vals = np.array(vals)
         A = order.copy()
-        A.data = self._A_vals[self._csc_pos]
+        A.data = np.array(vals)[self._csc_pos]
         self._l = np.array(lo)
         self._u = np.array(hi)
         # cost: P (upper triangular) and q
@@ -164,7 +161,7 @@ class LocalPlanner:
         self._q = np.zeros(self.nz)
         self._solver = osqp.OSQP()
         self._solver.setup(self._P, self._q, A, self._l, self._u, warm_starting=True, verbose=False,
-                           eps_abs=1e-4, eps_rel=1e-4, polishing=False, max_iter=4000)
+                           eps_abs=1e-3, eps_rel=1e-3, polishing=False, max_iter=4000)
 
     # -- solving --------------------------------------------------------------------------
     def clip_velocity(self, v_body: np.ndarray) -> np.ndarray:
@@ -176,61 +173,47 @@ class LocalPlanner:
     def solve(self, pose, rate_body, waypoint_xy, yaw_des) -> LocalPlan:
         """pose = (x, y, yaw) [m, rad] world; rate_body = (vx, vy, yaw rate) body frame;
         waypoint_xy [m]; yaw_des [rad]. Raises :class:`SolveError` when OSQP fails."""
-        c, n = self.cfg, self.cfg.nodes
+        n = self.cfg.nodes
         pose = np.asarray(pose, dtype=float)
         if pose.shape != (3,) or not np.all(np.isfinite(pose)):
             raise ParameterError(f"pose must be 3 finite numbers (x, y, yaw), got {pose}")
         wp = np.asarray(waypoint_xy, dtype=float)
         if wp.shape != (2,) or not np.all(np.isfinite(wp)) or not math.isfinite(yaw_des):
             raise ParameterError(f"waypoint must be 2 finite numbers and yaw_des finite, got {wp}, {yaw_des}")
-        vb = self.clip_velocity(np.asarray(rate_body, dtype=float))
+        v0 = self.clip_velocity(np.asarray(rate_body, dtype=float))
+        # the QP lives in the body frame at the current pose: start at the origin, yaw 0
         cy, sy = math.cos(pose[2]), math.sin(pose[2])
-        v0 = np.array([cy * vb[0] - sy * vb[1], sy * vb[0] + cy * vb[1], vb[2]])
-        # yaw expressed continuously from the current yaw
-        yaw_goal = pose[2] + float(wrap_angle(yaw_des - pose[2]))
-        # initial state
-        self._l[self._row_init:self._row_init + 3] = pose
-        self._u[self._row_init:self._row_init + 3] = pose
-        self._l[self._row_init + 3:self._row_init + 6] = v0
-        self._u[self._row_init + 3:self._row_init + 6] = v0
-        # linearize the body-frame limits about the yaw guess (previous plan, shifted)
-        if self._last is not None:
-            yg = self._yaw_guess - self._yaw_guess[0] + pose[2]
-        else:
-            yg = np.linspace(pose[2], yaw_goal, n)
-        for k in range(1, n):
-            i0 = self._speed_val_idx[k - 1]
-            ck, sk = math.cos(yg[k]), math.sin(yg[k])
-            self._A_vals[i0:i0 + 4] = [ck, sk, -sk, ck]
+        d = wp - pose[:2]
+        wp_b = np.array([cy * d[0] + sy * d[1], -sy * d[0] + cy * d[1]])
+        yaw_goal = float(wrap_angle(yaw_des - pose[2]))
+        r0 = self._row_init
+        self._l[r0:r0 + 3] = 0.0
+        self._u[r0:r0 + 3] = 0.0
+        self._l[r0 + 3:r0 + 6] = v0
+        self._u[r0 + 3:r0 + 6] = v0
         w = self.cost_weights
         self._q[:] = 0.0
-        self._q[self._ip(n - 1, 0)] = -2 * w["terminal_position"] * wp[0]
-        self._q[self._ip(n - 1, 1)] = -2 * w["terminal_position"] * wp[1]
+        self._q[self._ip(n - 1, 0)] = -2 * w["terminal_position"] * wp_b[0]
+        self._q[self._ip(n - 1, 1)] = -2 * w["terminal_position"] * wp_b[1]
         self._q[self._ip(n - 1, 2)] = -2 * w["terminal_yaw"] * yaw_goal
         t0 = time.perf_counter()
-        self._solver.update(q=self._q, l=self._l, u=self._u, Ax=self._A_vals[self._csc_pos])
-        if self._last is not None:
-            z0 = self._last.copy()
-            z0[: 3 * n] += np.tile(pose - self._last[:3], n)  # shift the previous plan to the new start
-            self._solver.warm_start(x=z0)
+        self._solver.update(q=self._q, l=self._l, u=self._u)
         res = self._solver.solve(raise_error=False)
         dt = time.perf_counter() - t0
         status = res.info.status
         if res.x is None or not np.all(np.isfinite(res.x)) or status not in ("solved", "solved inaccurate"):
-            self._last = None
             raise SolveError(f"local planner QP failed: {status}", status=str(status))
         z = res.x
-        self._last = z.copy()
-        P = z[: 3 * n].reshape(n, 3)
-        V = z[3 * n: 6 * n].reshape(n, 3)
-        self._yaw_guess = P[:, 2].copy()
-        v1 = V[1]
-        cy1, sy1 = math.cos(pose[2]), math.sin(pose[2])
-        vx = cy1 * v1[0] + sy1 * v1[1]
-        vy = -sy1 * v1[0] + cy1 * v1[1]
-        cmd = self.clip_velocity(np.array([vx, vy, v1[2]]))
+        Pb = z[: 3 * n].reshape(n, 3)
+        Vb = z[3 * n: 6 * n].reshape(n, 3)
+        cmd = self.clip_velocity(Vb[1])
+        # the plan back in the world frame
+        P = np.column_stack([pose[0] + cy * Pb[:, 0] - sy * Pb[:, 1], pose[1] + sy * Pb[:, 0] + cy * Pb[:, 1],
+                             pose[2] + Pb[:, 2]])
+        V = np.column_stack([cy * Vb[:, 0] - sy * Vb[:, 1], sy * Vb[:, 0] + cy * Vb[:, 1], Vb[:, 2]])
+        self.iterations = int(res.info.iter)
         return LocalPlan(float(cmd[0]), float(cmd[1]), float(cmd[2]), np.arange(n) * self.h, P, V, dt, str(status))
 
     def reset(self) -> None:
         """Forget the warm start (after a jump, the previous plan means nothing)."""
-        self._last = None
+        self._solver.warm_start(x=np.zeros(self.nz), y=np.zeros(len(self._l)))

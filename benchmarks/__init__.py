@@ -1,0 +1,1 @@
+"""Benchmarks (not tests): each writes Markdown to benchmarks/results/<area>.md."""
