@@ -1,0 +1,88 @@
+"""Swing legs: Raibert-style footholds, swing trajectories and the Cartesian leg PD.
+
+Foothold (as Cheetah-Software's ConvexMPCLocomotion): the hip's predicted position at
+touchdown plus half a stance of travel at the body velocity, a velocity-error feedback term
+and a centripetal term,
+
+    p_f = p_hip(t_td) + v T_stance / 2 + k_v (v - v_cmd) + (z / 2g) (v x omega_cmd),
+
+clamped to ``max_offset_m`` from the hip. The trajectory is a cubic Bezier in x, y from
+liftoff to the foothold and two Bezier halves in z up to ``apex_m`` and back down.
+The leg follows it with a Cartesian PD in the leg (body) frame: tau = J^T (Kp e + Kd e_dot).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from jumpnav.errors import ParameterError
+from jumpnav.robot.params import GRAVITY_M_S2
+
+
+@dataclass(frozen=True)
+class SwingSettings:
+    """Swing apex height [m], Raibert gains, foothold clamp [m], Cartesian PD gains [N/m, N s/m]."""
+
+    apex_m: float = 0.07
+    k_velocity: float = 0.03
+    max_offset_m: float = 0.25
+    kp_xy: float = 700.0
+    kp_z: float = 150.0
+    kd: float = 7.0
+
+    def __post_init__(self):
+        for name in ("apex_m", "max_offset_m", "kp_xy", "kp_z", "kd"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise ParameterError(f"SwingSettings.{name} must be finite and > 0, got {v!r}")
+        if not np.isfinite(self.k_velocity) or self.k_velocity < 0:
+            raise ParameterError(f"SwingSettings.k_velocity must be finite and >= 0, got {self.k_velocity!r}")
+
+    def kp(self) -> np.ndarray:
+        return np.array([self.kp_xy, self.kp_xy, self.kp_z])
+
+
+def bezier(s: float) -> tuple[float, float]:
+    """Cubic ease from 0 to 1 with zero end slopes: (value, d/ds)."""
+    return s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s)
+
+
+def swing_point(p0: np.ndarray, pf: np.ndarray, apex_m: float, s: float, duration_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Position and velocity (world) at swing phase s in [0, 1] of a swing of duration_s [s]."""
+    s = float(np.clip(s, 0.0, 1.0))
+    b, db = bezier(s)
+    p = p0 + (pf - p0) * b
+    v = (pf - p0) * db / duration_s
+    top = max(p0[2], pf[2]) + apex_m
+    if s < 0.5:
+        bz, dbz = bezier(2 * s)
+        p[2] = p0[2] + (top - p0[2]) * bz
+        v[2] = (top - p0[2]) * dbz * 2 / duration_s
+    else:
+        bz, dbz = bezier(2 * s - 1)
+        p[2] = top + (pf[2] - top) * bz
+        v[2] = (pf[2] - top) * dbz * 2 / duration_s
+    return p, v
+
+
+def raibert_foothold(hip_td_world: np.ndarray, v_world: np.ndarray, v_cmd_world: np.ndarray, yaw_rate_cmd: float,
+                     stance_s: float, height_m: float, ground_z_m: float, settings: SwingSettings) -> np.ndarray:
+    """Foothold in world coordinates [m] for a hip predicted at ``hip_td_world`` at touchdown."""
+    off = v_world[:2] * stance_s / 2 + settings.k_velocity * (v_world[:2] - v_cmd_world[:2])
+    cent = (height_m / (2 * GRAVITY_M_S2)) * np.array([v_world[1] * yaw_rate_cmd, -v_world[0] * yaw_rate_cmd])
+    off = off + cent
+    n = np.linalg.norm(off)
+    if n > settings.max_offset_m:
+        off *= settings.max_offset_m / n
+    return np.array([hip_td_world[0] + off[0], hip_td_world[1] + off[1], ground_z_m])
+
+
+def cartesian_pd(jac: np.ndarray, p: np.ndarray, v: np.ndarray, p_des: np.ndarray, v_des: np.ndarray,
+                 kp: np.ndarray, kd: float, f_ff: np.ndarray | None = None) -> np.ndarray:
+    """Joint torques tau = J^T (f_ff + Kp (p_des - p) + Kd (v_des - v)) in the leg frame."""
+    f = kp * (p_des - p) + kd * (v_des - v)
+    if f_ff is not None:
+        f = f + f_ff
+    return jac.T @ f

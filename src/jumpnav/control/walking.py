@@ -1,0 +1,466 @@
+"""The walking controller: convex-MPC trot, balance stand, stand-up and transitions.
+
+:class:`WalkingController` is stepped inside the caller's MuJoCo loop (1 kHz recommended,
+500 Hz works): ``tau = ctrl.compute(data, t, VelocityCommand(vx, vy, yaw_rate))`` returns 12
+joint torques (FL abad .. RR knee) already clamped by :class:`~jumpnav.sim.actuation.TorqueLimiter`
+(clamping again is harmless). Body pose and twist are read from the simulator (``MjData``): no
+state estimator yet.
+
+Every ``MpcSettings.dt_s`` the convex MPC (:mod:`jumpnav.control.mpc`) plans ground reaction
+forces over the horizon; stance legs apply tau = J^T R^T (-f) plus Cartesian and joint damping,
+swing legs follow Raibert footholds with a Cartesian PD (:mod:`jumpnav.control.swing`).
+
+Modes:
+    "standup" - joint-space stand-up from lying (entered by :meth:`reset` when the trunk is low).
+    "stand"   - balance stand: all four feet down, the MPC holds the body position, height and
+                yaw; an optional target yaw is reached first by trotting in place.
+    "walk"    - trot tracking the (rate-limited) velocity command.
+Stand -> walk starts the trot at the next MPC step; walk -> stand ramps the command to zero and
+puts the swinging pair down at the end of its swing before all four feet stay down.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from jumpnav.control.fall import FallCriteria, fall_reason
+from jumpnav.control.gait import Gait, standing, trot
+from jumpnav.control.leg_kinematics import all_legs, foot_jacobian, foot_position, inverse_kinematics
+from jumpnav.control.mpc import ConvexMpc, MpcSettings, reference_trajectory
+from jumpnav.control.srb_model import NX, SrbDynamics, rigid_body, rz
+from jumpnav.control.swing import SwingSettings, cartesian_pd, raibert_foothold, swing_point
+from jumpnav.errors import ParameterError, SolveError
+from jumpnav.robot.params import LEGS, RobotParams
+from jumpnav.sim.actuation import TorqueLimiter
+from jumpnav.sim.indexing import RobotIndex
+
+MODES = ("stand", "walk")
+
+
+class CommandClippedWarning(UserWarning):
+    """A velocity command was beyond the walking limits and was clipped."""
+
+
+@dataclass(frozen=True)
+class VelocityCommand:
+    """Planar velocity command in the heading (yaw) frame: vx forward, vy left [m/s], yaw rate [rad/s]."""
+
+    vx: float = 0.0
+    vy: float = 0.0
+    yaw_rate: float = 0.0
+
+    def __post_init__(self):
+        for name in ("vx", "vy", "yaw_rate"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) or not math.isfinite(v):
+                raise ParameterError(f"VelocityCommand.{name} must be a finite number, got {v!r}")
+
+    def as_array(self) -> np.ndarray:
+        return np.array([self.vx, self.vy, self.yaw_rate], dtype=float)
+
+
+@dataclass(frozen=True)
+class CommandLimits:
+    """Largest commands the walking controller accepts [m/s, rad/s]; beyond them it clips and warns."""
+
+    vx_forward_m_s: float = 1.5
+    vx_backward_m_s: float = 0.8
+    vy_m_s: float = 0.5
+    yaw_rate_rad_s: float = 2.0
+
+    def clip(self, cmd: VelocityCommand) -> tuple[VelocityCommand, list[str]]:
+        """The command within the limits and a message per clipped component."""
+        out, msgs = [], []
+        for name, v, lo, hi in (("vx", cmd.vx, -self.vx_backward_m_s, self.vx_forward_m_s),
+                                ("vy", cmd.vy, -self.vy_m_s, self.vy_m_s),
+                                ("yaw_rate", cmd.yaw_rate, -self.yaw_rate_rad_s, self.yaw_rate_rad_s)):
+            c = min(max(float(v), lo), hi)
+            if c != v:
+                msgs.append(f"{name} {v:g} clipped to {c:g} (limits [{lo:g}, {hi:g}])")
+            out.append(c)
+        return VelocityCommand(*out), msgs
+
+
+@dataclass(frozen=True)
+class WalkingSettings:
+    """Everything tunable in the walking controller (units in the names).
+
+    Attributes:
+        mpc, swing: settings of the MPC and the swing legs.
+        gait_segments: trot cycle in MPC steps (10 x 30 ms = 0.3 s).
+        accel_m_s2, yaw_accel_rad_s2: rate limits of the command filter.
+        stance_kd: Cartesian damping of stance feet [N s/m]; joint_kd: joint damping [N m s/rad].
+        position_lead_max_m, yaw_lead_max_rad: how far the integrated reference may run ahead.
+        standup_fold_s, standup_rise_s: stand-up phase durations [s]; standup_kp, standup_kd: joint PD.
+        settle_speed_m_s, settle_rate_rad_s, settle_time_s: "standing still" thresholds.
+        turn_gain, turn_tolerance_rad: turning in place to a commanded stop yaw.
+        fall: fall criteria.
+    """
+
+    mpc: MpcSettings = field(default_factory=MpcSettings)
+    swing: SwingSettings = field(default_factory=SwingSettings)
+    gait_segments: int = 10
+    accel_m_s2: float = 2.0
+    yaw_accel_rad_s2: float = 4.0
+    stance_kd: float = 5.0
+    joint_kd: float = 0.1
+    position_lead_max_m: float = 0.1
+    yaw_lead_max_rad: float = 0.2
+    standup_fold_s: float = 0.5
+    standup_rise_s: float = 1.0
+    standup_kp: float = 80.0
+    standup_kd: float = 2.0
+    settle_speed_m_s: float = 0.02
+    settle_rate_rad_s: float = 0.05
+    settle_time_s: float = 0.2
+    turn_gain: float = 2.0
+    turn_tolerance_rad: float = math.radians(1.0)
+    limits: CommandLimits = field(default_factory=CommandLimits)
+    fall: FallCriteria = field(default_factory=FallCriteria)
+
+    def __post_init__(self):
+        for name in ("accel_m_s2", "yaw_accel_rad_s2", "standup_fold_s", "standup_rise_s", "standup_kp",
+                     "settle_time_s", "turn_gain", "turn_tolerance_rad", "position_lead_max_m", "yaw_lead_max_rad"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ParameterError(f"WalkingSettings.{name} must be finite and > 0, got {v!r}")
+        for name in ("stance_kd", "joint_kd", "standup_kd", "settle_speed_m_s", "settle_rate_rad_s"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ParameterError(f"WalkingSettings.{name} must be finite and >= 0, got {v!r}")
+
+
+@dataclass
+class BodyState:
+    """State read from MjData: rotation, rpy, trunk origin, COM, velocities (world), joints."""
+
+    R: np.ndarray
+    rpy: np.ndarray
+    p_origin: np.ndarray
+    v_origin: np.ndarray
+    omega_world: np.ndarray
+    omega_body: np.ndarray
+    p_com: np.ndarray
+    v_com: np.ndarray
+    q: np.ndarray   # (4, 3)
+    qd: np.ndarray  # (4, 3)
+
+
+def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
+    """ZYX Euler angles (roll, pitch, yaw) [rad] of a rotation matrix."""
+    return np.array([math.atan2(R[2, 1], R[2, 2]), -math.asin(max(-1.0, min(1.0, R[2, 0]))),
+                     math.atan2(R[1, 0], R[0, 0])])
+
+
+def wrap_angle(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+class WalkingController:
+    """Convex-MPC trot and balance stand for the Mini Cheetah in MuJoCo (see module docstring)."""
+
+    def __init__(self, params: RobotParams, model: mujoco.MjModel, settings: WalkingSettings | None = None):
+        self.params = params
+        self.model = model
+        self.s = settings or WalkingSettings()
+        self.idx = RobotIndex.from_model(model)
+        self.limiter = TorqueLimiter(params)
+        self.legs = all_legs(params)
+        self.body = rigid_body(params)
+        self.mpc = ConvexMpc(SrbDynamics(self.body), self.s.mpc)
+        self.trot: Gait = trot(self.s.gait_segments)
+        self.standing_gait: Gait = standing(self.s.gait_segments)
+        self.com_height_m = params.standing_height_m() + float(self.body.com_offset_m[2])
+        self.foot_z_m = params.leg.foot_radius_m
+        st = params.stance
+        self.q_stand = np.tile([0.0, st.hip_rad, st.knee_rad], (4, 1))
+        self.shoulders_b = np.array([np.asarray(g.abad_m) + [0.0, g.abad_link_m, 0.0] for g in self.legs.values()])
+        self.solve_times_s: list[float] = []
+        self.build_times_s: list[float] = []
+        self.solve_failures = 0
+        self.last_qp = None
+        self.last_solution = None
+        self._mode = "stand"
+        self._initialized = False
+
+    # ---- public API -------------------------------------------------------------------
+    @property
+    def mode(self) -> str:
+        """"standup", "stand" or "walk" (the mode in effect, which can lag a request)."""
+        return self._mode
+
+    @property
+    def requested_mode(self) -> str:
+        return self._requested
+
+    def reset(self, data: mujoco.MjData, t: float = 0.0) -> None:
+        """Take over the robot in its current state: stand (or stand up, if it is lying)."""
+        x = self.read_state(data)
+        self.mpc.reset()
+        self._yaw_unwrapped = float(x.rpy[2])
+        self._yaw_raw_prev = float(x.rpy[2])
+        self._cmd_filt = np.zeros(3)
+        self._p_des = x.p_com[:2].copy()
+        self._yaw_des = self._yaw_unwrapped
+        self._stop_yaw: float | None = None
+        self._requested = "stand"
+        self._gait = self.standing_gait
+        self._gait_t0 = t
+        self._mpc_step = -1
+        self._forces = np.zeros((4, 3))
+        self._contact = np.ones(4, dtype=bool)
+        self._swing_p0 = np.zeros((4, 3))
+        self._foothold = np.zeros((4, 3))
+        self._was_swing = np.zeros(4, dtype=bool)
+        self._still_since: float | None = None
+        self._t = t
+        self.fall: str | None = None
+        low = x.p_origin[2] < 0.75 * self.params.standing_height_m()
+        if low:
+            self._begin_standup(x, t)
+        else:
+            self._mode = "stand"
+        self._initialized = True
+
+    def set_mode(self, mode: str, yaw: float | None = None) -> None:
+        """Request "stand" or "walk". ``yaw`` [rad, world] with "stand": turn in place to it first,
+        then stand still there."""
+        if mode not in MODES:
+            raise ParameterError(f"unknown walking mode {mode!r}; modes are {', '.join(MODES)}")
+        if yaw is not None:
+            if mode != "stand":
+                raise ParameterError("a target yaw is only accepted with mode 'stand'")
+            if not math.isfinite(yaw):
+                raise ParameterError(f"target yaw must be finite, got {yaw!r}")
+        self._require_init()
+        self._requested = mode
+        if mode == "stand" and yaw is not None:
+            # nearest equivalent of yaw to the current unwrapped yaw
+            self._stop_yaw = self._yaw_unwrapped + wrap_angle(yaw - self._yaw_unwrapped)
+        elif mode == "stand":
+            self._stop_yaw = None
+
+    def standing_still(self) -> bool:
+        """True when standing (all feet down) and the body has been still for settle_time_s."""
+        return (self._mode == "stand" and self._still_since is not None
+                and self._t - self._still_since >= self.s.settle_time_s)
+
+    def compute(self, data: mujoco.MjData, t: float, cmd: VelocityCommand | None = None) -> np.ndarray:
+        """12 joint torques [N m] for time t [s], clamped by the torque-speed limits."""
+        self._require_init()
+        if cmd is None:
+            cmd = VelocityCommand()
+        elif not isinstance(cmd, VelocityCommand):
+            raise ParameterError(f"cmd must be a VelocityCommand, got {type(cmd).__name__}")
+        if not math.isfinite(t):
+            raise ParameterError(f"time must be finite, got {t!r}")
+        cmd, msgs = self.s.limits.clip(cmd)
+        if msgs and msgs != getattr(self, "_last_clip_msgs", None):
+            warnings.warn("; ".join(msgs), CommandClippedWarning, stacklevel=2)
+        self._last_clip_msgs = msgs
+        dt = max(0.0, t - self._t)
+        self._t = t
+        x = self.read_state(data)
+        self._update_yaw(x)
+        if self.fall is None:
+            self.fall = fall_reason(float(x.p_origin[2]), x.R, self.s.fall) if self._mode != "standup" else None
+        if self._mode == "standup":
+            tau = self._standup_torques(x, t)
+        else:
+            tau = self._locomotion_torques(x, t, dt, cmd)
+        self._update_still(x, t)
+        return self.limiter.clamp(tau, x.qd.ravel())
+
+    # ---- state ------------------------------------------------------------------------
+    def read_state(self, data: mujoco.MjData) -> BodyState:
+        """Body pose and twist from the simulator (no estimator), joints by name."""
+        i = self.idx
+        R = data.xmat[i.trunk_body].reshape(3, 3).copy()
+        p_o = data.qpos[i.root_qpos_adr:i.root_qpos_adr + 3].copy()
+        v_o = data.qvel[i.root_dof_adr:i.root_dof_adr + 3].copy()
+        w_b = data.qvel[i.root_dof_adr + 3:i.root_dof_adr + 6].copy()
+        w_w = R @ w_b
+        c = R @ self.body.com_offset_m
+        return BodyState(R=R, rpy=rpy_from_rotation(R), p_origin=p_o, v_origin=v_o, omega_world=w_w, omega_body=w_b,
+                         p_com=p_o + c, v_com=v_o + np.cross(w_w, c), q=data.qpos[i.qpos_adr].reshape(4, 3).copy(),
+                         qd=data.qvel[i.dof_adr].reshape(4, 3).copy())
+
+    def _update_yaw(self, x: BodyState) -> None:
+        d = wrap_angle(float(x.rpy[2]) - self._yaw_raw_prev)
+        self._yaw_raw_prev = float(x.rpy[2])
+        self._yaw_unwrapped += d
+
+    def _update_still(self, x: BodyState, t: float) -> None:
+        still = (self._mode == "stand" and np.linalg.norm(x.v_com) < self.s.settle_speed_m_s
+                 and np.linalg.norm(x.omega_world) < self.s.settle_rate_rad_s)
+        if not still:
+            self._still_since = None
+        elif self._still_since is None:
+            self._still_since = t
+
+    def _require_init(self) -> None:
+        if not self._initialized:
+            raise ParameterError("WalkingController.reset(data) must be called before use")
+
+    # ---- stand-up ---------------------------------------------------------------------
+    def _begin_standup(self, x: BodyState, t: float) -> None:
+        self._mode = "standup"
+        self._standup_t0 = t
+        self._standup_q0 = x.q.copy()
+        fold_h = 0.13
+        self._q_fold = np.array([inverse_kinematics(g, [0.0, g.abad_link_m, -fold_h]) for g in self.legs.values()])
+
+    def _standup_torques(self, x: BodyState, t: float) -> np.ndarray:
+        s = self.s
+        el = t - self._standup_t0
+        if el < s.standup_fold_s:
+            a = 0.5 - 0.5 * math.cos(math.pi * el / s.standup_fold_s)
+            q_des, ff = (1 - a) * self._standup_q0 + a * self._q_fold, 0.0
+        elif el < s.standup_fold_s + s.standup_rise_s:
+            a = (el - s.standup_fold_s) / s.standup_rise_s
+            a = 0.5 - 0.5 * math.cos(math.pi * a)
+            q_des, ff = (1 - a) * self._q_fold + a * self.q_stand, a
+        else:
+            self._enter_stand(x, t)
+            return self._locomotion_torques(x, t, 0.0, VelocityCommand())
+        tau = s.standup_kp * (q_des - x.q) - s.standup_kd * x.qd
+        weight = np.array([0.0, 0.0, -self.body.mass_kg * 9.81 / 4 * ff])
+        for i, g in enumerate(self.legs.values()):
+            tau[i] += foot_jacobian(g, x.q[i]).T @ (x.R.T @ weight)
+        return tau.ravel()
+
+    # ---- locomotion -------------------------------------------------------------------
+    def _enter_stand(self, x: BodyState, t: float) -> None:
+        self._mode = "stand"
+        self._gait = self.standing_gait
+        self._p_des = x.p_com[:2].copy()
+        self._yaw_des = self._yaw_unwrapped if self._stop_yaw is None else self._stop_yaw
+        self._cmd_filt[:] = 0.0
+        self._gait_t0 = t
+        self._mpc_step = -1
+
+    def _enter_walk(self, x: BodyState, t: float) -> None:
+        self._mode = "walk"
+        self._gait = self.trot
+        self._gait_t0 = t
+        self._mpc_step = -1
+        self._p_des = x.p_com[:2].copy()
+        self._yaw_des = self._yaw_unwrapped
+
+    def _filter_command(self, target: np.ndarray, dt: float) -> None:
+        lim = np.array([self.s.accel_m_s2, self.s.accel_m_s2, self.s.yaw_accel_rad_s2]) * dt
+        self._cmd_filt += np.clip(target - self._cmd_filt, -lim, lim)
+
+    def _locomotion_torques(self, x: BodyState, t: float, dt: float, cmd: VelocityCommand) -> np.ndarray:
+        s = self.s
+        n_seg = self._gait.segments
+        step_f = (t - self._gait_t0) / s.mpc.dt_s
+        step = int(math.floor(step_f + 1e-9))
+        new_step = step != self._mpc_step
+        # mode logic at MPC step boundaries
+        if new_step and step > 0:
+            if self._mode == "stand" and self._requested == "walk":
+                self._enter_walk(x, t)
+                step, step_f, new_step = 0, 0.0, True
+            elif self._mode == "stand" and self._stop_yaw is not None and \
+                    abs(self._stop_yaw - self._yaw_unwrapped) > 3 * s.turn_tolerance_rad + math.radians(2.0):
+                self._enter_walk(x, t)  # turn in place to the stop yaw, then stand again
+                step, step_f, new_step = 0, 0.0, True
+            elif self._mode == "walk" and step % (n_seg // 2) == 0 and self._ready_to_stand(x):
+                self._enter_stand(x, t)
+                step, step_f, new_step = 0, 0.0, True
+        # command
+        if self._mode == "walk":
+            if self._requested == "walk":
+                target = cmd.as_array()
+            else:
+                target = np.zeros(3)
+                if self._stop_yaw is not None:
+                    err = self._stop_yaw - self._yaw_unwrapped
+                    target[2] = float(np.clip(s.turn_gain * err, -1.0, 1.0))
+            self._filter_command(target, dt)
+            v_world = rz(self._yaw_unwrapped) @ np.array([self._cmd_filt[0], self._cmd_filt[1], 0.0])
+            self._p_des += v_world[:2] * dt
+            lead = self._p_des - x.p_com[:2]
+            nl = np.linalg.norm(lead)
+            if nl > s.position_lead_max_m:
+                self._p_des = x.p_com[:2] + lead * (s.position_lead_max_m / nl)
+            self._yaw_des += self._cmd_filt[2] * dt
+            self._yaw_des = self._yaw_unwrapped + float(np.clip(self._yaw_des - self._yaw_unwrapped,
+                                                                -s.yaw_lead_max_rad, s.yaw_lead_max_rad))
+        else:
+            v_world = np.zeros(3)
+        yaw_rate = self._cmd_filt[2] if self._mode == "walk" else 0.0
+        sub = min(max(step_f - step, 0.0), 1.0)
+        contact = self._gait.contact(step)
+        swing_phase = self._gait.swing_phase(step, sub)
+        feet_b = np.array([foot_position(g, x.q[i]) for i, g in enumerate(self.legs.values())])
+        feet_w = x.p_origin + feet_b @ x.R.T
+        # footholds of swinging legs
+        swing_s = s.mpc.dt_s * (n_seg - self._gait.durations[0]) if self._gait is self.trot else 0.0
+        stance_s = s.mpc.dt_s * self._gait.durations[0]
+        for i in range(4):
+            if swing_phase[i] >= 0:
+                if not self._was_swing[i]:
+                    self._swing_p0[i] = feet_w[i]
+                t_rem = (1.0 - swing_phase[i]) * swing_s
+                yaw_td = self._yaw_unwrapped + yaw_rate * t_rem
+                shoulder = rz(-yaw_rate * stance_s / 2) @ self.shoulders_b[i]
+                hip_td = x.p_com + v_world * t_rem + rz(yaw_td) @ shoulder
+                hip_td[:2] += (rz(yaw_td) @ (-self.body.com_offset_m))[:2]
+                self._foothold[i] = raibert_foothold(hip_td, x.v_com, v_world, yaw_rate, stance_s, self.com_height_m,
+                                                     self.foot_z_m, s.swing)
+            self._was_swing[i] = swing_phase[i] >= 0
+        if new_step:
+            self._mpc_step = step
+            self._solve_mpc(x, step, v_world, yaw_rate, feet_w)
+        tau = np.zeros((4, 3))
+        for i, g in enumerate(self.legs.values()):
+            J = foot_jacobian(g, x.q[i])
+            v_b = J @ x.qd[i]
+            if swing_phase[i] >= 0:
+                p_w, v_w = swing_point(self._swing_p0[i], self._foothold[i], s.swing.apex_m, swing_phase[i], swing_s)
+                p_des_b = x.R.T @ (p_w - x.p_origin)
+                v_des_b = x.R.T @ (v_w - x.v_origin) - np.cross(x.omega_body, p_des_b)
+                tau[i] = cartesian_pd(J, feet_b[i], v_b, p_des_b, v_des_b, s.swing.kp(), s.swing.kd)
+            else:
+                f_b = x.R.T @ (-self._forces[i])
+                v_des_b = -x.R.T @ x.v_origin - np.cross(x.omega_body, feet_b[i])
+                tau[i] = J.T @ (f_b + s.stance_kd * (v_des_b - v_b))
+            tau[i] -= s.joint_kd * x.qd[i]
+        return tau.ravel()
+
+    def _ready_to_stand(self, x: BodyState) -> bool:
+        if self._requested != "stand":
+            return False
+        if np.max(np.abs(self._cmd_filt[:2])) > 0.05 or abs(self._cmd_filt[2]) > 0.1:
+            return False
+        if self._stop_yaw is not None and abs(self._stop_yaw - self._yaw_unwrapped) > self.s.turn_tolerance_rad:
+            return False
+        return float(np.linalg.norm(x.v_com[:2])) < 0.15
+
+    def _solve_mpc(self, x: BodyState, step: int, v_world: np.ndarray, yaw_rate: float, feet_w: np.ndarray) -> None:
+        s = self.s.mpc
+        table = self._gait.table(step, s.horizon)
+        contact_now = table[0]
+        feet = np.where(contact_now[:, None], feet_w, self._foothold) - x.p_com
+        x0 = np.concatenate([[x.rpy[0], x.rpy[1], self._yaw_unwrapped], x.p_com, x.omega_world, x.v_com, [1.0]])
+        ref = reference_trajectory(x0, np.append(self._p_des, 0.0), self._yaw_des, v_world, yaw_rate,
+                                   self.com_height_m, s.horizon, s.dt_s)
+        qp = self.mpc.build(x0, ref, feet, table)
+        try:
+            sol = self.mpc.solve(qp)
+        except SolveError:
+            self.solve_failures += 1
+            self._forces = np.where(contact_now[:, None], self._forces, 0.0)
+            return
+        self.last_qp, self.last_solution = qp, sol
+        self.solve_times_s.append(sol.solve_time_s)
+        self.build_times_s.append(sol.build_time_s)
+        self._forces = sol.forces[0].copy()
+        self._contact = contact_now
