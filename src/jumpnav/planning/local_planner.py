@@ -18,8 +18,10 @@ first, in the frame of the start (the body frame turns by at most w_max x 1 s wi
 horizon, and only the command at node 1, where it has turned by 0.03 rad, is used);
 accelerations |a| <= a_max.
 
-The output for the walking controller is the rate at node 1 (the first node the plan can
-change), in the body frame: vx, vy [m/s], yaw rate [rad/s].
+The output for the walking controller is the planned rate one planning period ahead (default:
+node 1), in the body frame: vx, vy [m/s], yaw rate [rad/s]. In closed loop the initial rate is
+the previous command (which the walking controller tracks), not the measured one: feeding the
+measured velocity back would make each command little more than the current velocity.
 """
 
 from __future__ import annotations
@@ -43,11 +45,11 @@ class LocalPlannerConfig:
 
     nodes: int = 30
     horizon_s: float = 1.0
-    vx_forward_max_mps: float = 0.6
+    vx_forward_max_mps: float = 0.5
     vx_backward_max_mps: float = 0.3
     vy_max_mps: float = 0.25
     yaw_rate_max_rps: float = 1.0
-    accel_max_mps2: float = 1.0
+    accel_max_mps2: float = 1.5
     yaw_accel_max_rps2: float = 3.0
     w_terminal_position: float = 10.0
     w_terminal_yaw: float = 3.0
@@ -170,9 +172,12 @@ class LocalPlanner:
                          np.clip(v_body[1], -c.vy_max_mps, c.vy_max_mps),
                          np.clip(v_body[2], -c.yaw_rate_max_rps, c.yaw_rate_max_rps)])
 
-    def solve(self, pose, rate_body, waypoint_xy, yaw_des) -> LocalPlan:
-        """pose = (x, y, yaw) [m, rad] world; rate_body = (vx, vy, yaw rate) body frame;
-        waypoint_xy [m]; yaw_des [rad]. Raises :class:`SolveError` when OSQP fails."""
+    def solve(self, pose, rate_body, waypoint_xy, yaw_des, command_at_s: float | None = None) -> LocalPlan:
+        """pose = (x, y, yaw) [m, rad] world; rate_body = (vx, vy, yaw rate) body frame, the
+        initial rates (in closed loop: the previous command, which the walking controller
+        tracks); waypoint_xy [m]; yaw_des [rad]; command_at_s: the command is the plan's rate
+        this long after the start (default: node 1), e.g. the replanning period.
+        Raises :class:`SolveError` when OSQP fails."""
         n = self.cfg.nodes
         pose = np.asarray(pose, dtype=float)
         if pose.shape != (3,) or not np.all(np.isfinite(pose)):
@@ -206,7 +211,9 @@ class LocalPlanner:
         z = res.x
         Pb = z[: 3 * n].reshape(n, 3)
         Vb = z[3 * n: 6 * n].reshape(n, 3)
-        cmd = self.clip_velocity(Vb[1])
+        tc = self.h if command_at_s is None else float(np.clip(command_at_s, 0.0, self.cfg.horizon_s))
+        tt = np.arange(n) * self.h
+        cmd = self.clip_velocity(np.array([np.interp(tc, tt, Vb[:, j]) for j in range(3)]))
         # the plan back in the world frame
         P = np.column_stack([pose[0] + cy * Pb[:, 0] - sy * Pb[:, 1], pose[1] + sy * Pb[:, 0] + cy * Pb[:, 1],
                              pose[2] + Pb[:, 2]])

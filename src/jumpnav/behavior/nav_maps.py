@@ -1,0 +1,155 @@
+"""The maps the navigation reads, and the classification of their cells for planning.
+
+:class:`NavMaps` is the navigation's view of a terrain map at 0.1 m: per cell the obstacle
+height ``height`` [m] (0 bare floor, NaN unknown) and the overhead ``clearance`` [m] above that
+obstacle (inf when nothing is above, NaN unknown), rows along y, columns along x, ``origin`` the
+lower-left corner of cell (0, 0). It comes from the sensing and mapping pipeline
+(:func:`from_terrain`, for :class:`jumpnav.mapping.terrain.TerrainMaps`) or, with
+``--perfect-sensing`` when no sensor pipeline is available, from the world's geometry
+(:func:`truth_maps`), revealed only within the depth camera's range as the robot moves.
+
+:func:`classify` turns heights into the planner's cell classes: FREE (walkable: lower than
+``step_m``), LOW (a low obstacle with room above: a candidate for a jump) and TALL (neither walked
+nor jumped). Unknown cells are FREE for the planner (it replans as the map grows).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from jumpnav.errors import ParameterError
+
+
+@dataclass
+class NavMaps:
+    """height, clearance: (rows, cols) [m]; resolution_m; origin_m (x, y) [m]."""
+
+    height: np.ndarray
+    clearance: np.ndarray
+    resolution_m: float
+    origin_m: tuple[float, float]
+    version: int = 0
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.height.shape
+
+    @property
+    def known(self) -> np.ndarray:
+        return np.isfinite(self.height)
+
+    def cell_of(self, x: float, y: float) -> tuple[int, int]:
+        return (int(math.floor((y - self.origin_m[1]) / self.resolution_m)),
+                int(math.floor((x - self.origin_m[0]) / self.resolution_m)))
+
+    def centers(self, cells: np.ndarray) -> np.ndarray:
+        cells = np.asarray(cells, dtype=float).reshape(-1, 2)
+        r = self.resolution_m
+        return np.stack([self.origin_m[0] + (cells[:, 1] + 0.5) * r, self.origin_m[1] + (cells[:, 0] + 0.5) * r], 1)
+
+
+def from_terrain(tm) -> NavMaps:
+    """NavMaps of a :class:`jumpnav.mapping.terrain.TerrainMaps` (0.1 m cells)."""
+    return NavMaps(np.asarray(tm.cell_height, float), np.asarray(tm.cell_clearance, float),
+                   float(tm.grid.resolution_m), tuple(tm.grid.origin_m))
+
+
+@dataclass(frozen=True)
+class ClassifyConfig:
+    """step_m: lower obstacles are walked over [m]; max_jump_sill_m: a low obstacle is at most
+    this high [m] (above: TALL, whatever the jump library says); min_room_m: a low obstacle needs
+    at least this free height above it [m] (the robot's height in flight)."""
+
+    step_m: float = 0.04
+    max_jump_sill_m: float = 0.40
+    min_room_m: float = 0.30
+
+    def __post_init__(self):
+        for k in ("step_m", "max_jump_sill_m", "min_room_m"):
+            v = getattr(self, k)
+            if not (math.isfinite(v) and v > 0):
+                raise ParameterError(f"ClassifyConfig.{k} must be finite and > 0, got {v}")
+
+
+FREE, LOW, TALL = 0, 1, 2
+
+
+def classify(maps: NavMaps, cfg: ClassifyConfig = ClassifyConfig(), banned: np.ndarray | None = None) -> np.ndarray:
+    """(rows, cols) int8 of FREE / LOW / TALL; ``banned`` cells (obstacles no verified jump clears)
+    are TALL."""
+    h = np.nan_to_num(maps.height, nan=0.0)
+    clr = np.where(np.isnan(maps.clearance), np.inf, maps.clearance)
+    out = np.zeros(maps.shape, dtype=np.int8)
+    obstacle = h >= cfg.step_m
+    low = obstacle & (h <= cfg.max_jump_sill_m) & (clr - h >= cfg.min_room_m)
+    out[obstacle] = TALL
+    out[low] = LOW
+    if banned is not None:
+        out[banned & (out == LOW)] = TALL
+    return out
+
+
+@dataclass
+class TruthMapper:
+    """Maps from the world's geometry, revealed within ``range_m`` of the robot (a stand-in for
+    the depth camera when the sensing pipeline is not used)."""
+
+    full: NavMaps
+    range_m: float = 4.0
+    revealed: np.ndarray = field(default=None)
+
+    def __post_init__(self):
+        if self.revealed is None:
+            self.revealed = np.zeros(self.full.shape, dtype=bool)
+        self._xy = self.full.centers(np.argwhere(np.ones(self.full.shape, bool))).reshape(*self.full.shape, 2)
+        self._version = 0
+
+    def update(self, robot_xy) -> bool:
+        """Reveal the cells within range; True when the map changed."""
+        d = np.linalg.norm(self._xy - np.asarray(robot_xy, float)[:2], axis=2)
+        new = (d <= self.range_m) & ~self.revealed
+        if new.any():
+            self.revealed |= new
+            self._version += 1
+            return True
+        return False
+
+    def maps(self) -> NavMaps:
+        h = np.where(self.revealed, self.full.height, np.nan)
+        c = np.where(self.revealed, self.full.clearance, np.nan)
+        return NavMaps(h, c, self.full.resolution_m, self.full.origin_m, self._version)
+
+
+def truth_maps(world, resolution_m: float = 0.1, min_room_m: float = 0.30) -> NavMaps:
+    """Exact per-cell obstacle height and overhead clearance of a world (a cell carries a solid
+    whose footprint covers any part of it, approximated by its centre within the footprint grown
+    by half a cell). Outside the bounds nothing is mapped (the planner treats it as TALL)."""
+    xmin, ymin, xmax, ymax = world.bounds_m
+    cols = int(math.ceil((xmax - xmin) / resolution_m - 1e-9))
+    rows = int(math.ceil((ymax - ymin) / resolution_m - 1e-9))
+    xs = xmin + (np.arange(cols) + 0.5) * resolution_m
+    ys = ymin + (np.arange(rows) + 0.5) * resolution_m
+    X, Y = np.meshgrid(xs, ys)
+    intervals = [[[] for _ in range(cols)] for _ in range(rows)]
+    for s in world.solids():
+        inside = s.contains_xy(X, Y, margin_m=0.5 * resolution_m)
+        for r, c in np.argwhere(inside):
+            intervals[r][c].append((s.z_bottom_m, s.z_top_m))
+    height = np.zeros((rows, cols))
+    clearance = np.full((rows, cols), np.inf)
+    for r in range(rows):
+        for c in range(cols):
+            iv = intervals[r][c]
+            if not iv:
+                continue
+            top = 0.0
+            for lo, hi in sorted(iv):
+                if lo - top >= min_room_m:
+                    clearance[r, c] = lo
+                    break
+                top = max(top, hi)
+            height[r, c] = top
+    return NavMaps(height, clearance, resolution_m, (xmin, ymin))

@@ -1,0 +1,417 @@
+"""The closed navigation loop in one MuJoCo simulation (paper §V and §VII).
+
+Every control step (1 kHz, two 0.5 ms physics steps) the active controller — the walking
+controller (convex-MPC trot / balance stand, :mod:`jumpnav.control.walking`) or the jump
+controller (:mod:`jumpnav.control.jump_controller`) — computes 12 torques, which pass through
+the :class:`~jumpnav.sim.actuation.TorqueLimiter` before MuJoCo steps the 3D robot. Every
+planning tick (``plan_rate_hz``):
+
+    maps (grown as the robot moves)  ->  cell classes (free / low / tall / banned)
+    -> global planner (A*, 0.4 m inflation; replanned when the map or the bans change)
+    -> waypoint 0.3 m ahead, the next low obstacle on the path (measured from the map)
+    -> state machine (walk / stand / jump; jump chosen from the verified-jump library)
+    -> local planner (OSQP) -> walking command (vx, vy, yaw rate)
+
+Contacts between any robot geom and any obstacle geom are counted on every physics step; the
+floor is not an obstacle. A fall (trunk too low or tilted over 60°) stops the run.
+
+State for planning and control is the simulator's (no estimator yet; the walking controller
+reads MjData itself). Maps come from a :class:`MapSource` (``update(data, t) -> bool``,
+``maps() -> NavMaps``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import mujoco
+import numpy as np
+
+from jumpnav.behavior.jump_library import JumpEntry, JumpLibrary
+from jumpnav.behavior.nav_maps import LOW, TALL, ClassifyConfig, NavMaps, TruthMapper, classify, truth_maps
+from jumpnav.behavior.obstacles import obstacle_ahead
+from jumpnav.behavior.state_machine import Mode, ObstacleAhead, Phase, StateMachine, StateMachineConfig
+from jumpnav.control.fall import fall_reason
+from jumpnav.control.jump_controller import JumpController
+from jumpnav.control.jump_gains import JumpGains
+from jumpnav.control.jump_reference import load_reference
+from jumpnav.control.walking import VelocityCommand, WalkingController, rpy_from_rotation
+from jumpnav.errors import ParameterError, SolveError
+from jumpnav.planning.global_planner import GlobalPlanner, GlobalPlannerConfig, waypoint_ahead
+from jumpnav.planning.local_planner import LocalPlanner, LocalPlannerConfig
+from jumpnav.robot.params import RobotParams
+from jumpnav.sim.actuation import TorqueLimiter
+from jumpnav.sim.indexing import RobotIndex
+from jumpnav.world import World, build_world_model, obstacle_geom_ids, world_params
+
+CONTROL_DT_S = 0.001
+LOG_DT_S = 0.01
+
+
+@dataclass(frozen=True)
+class NavigatorConfig:
+    """plan_rate_hz: planning ticks per second; replan_period_s: least time between A* runs
+    unless the bans change [s]; goal_tolerance_m: reached within [m]; max_sim_time_s: give up
+    after (None: 40 s + 4 s per metre of straight-line distance); no_path_patience_s: stop after
+    this long without a path [s]; sensor_range_m: how far the map grows around the robot [m];
+    walking_only: never jump (every low obstacle is untraversable)."""
+
+    plan_rate_hz: float = 20.0
+    replan_period_s: float = 0.5
+    goal_tolerance_m: float = 0.3
+    max_sim_time_s: float | None = None
+    no_path_patience_s: float = 3.0
+    sensor_range_m: float = 4.0
+    walking_only: bool = False
+    global_planner: GlobalPlannerConfig = field(default_factory=GlobalPlannerConfig)
+    local_planner: LocalPlannerConfig = field(default_factory=LocalPlannerConfig)
+    state_machine: StateMachineConfig = field(default_factory=lambda: StateMachineConfig(goal_tolerance_m=0.2))
+    classify: ClassifyConfig = field(default_factory=ClassifyConfig)
+
+    def __post_init__(self):
+        for k in ("plan_rate_hz", "replan_period_s", "goal_tolerance_m", "no_path_patience_s", "sensor_range_m"):
+            v = getattr(self, k)
+            if not (math.isfinite(v) and v > 0):
+                raise ParameterError(f"NavigatorConfig.{k} must be finite and > 0, got {v}")
+
+
+@dataclass
+class Snapshot:
+    """What the paper's Fig. 5 shows at one moment."""
+
+    label: str
+    t: float
+    pose: np.ndarray
+    classes: np.ndarray
+    maps: NavMaps
+    path: np.ndarray
+    local_plan: np.ndarray
+    waypoint: np.ndarray
+    yaw_des: float
+    mode: int
+
+
+@dataclass
+class NavResult:
+    summary: dict
+    log: dict
+    snapshots: list
+    events: list
+    world: World
+
+
+def check_start_free(model: mujoco.MjModel, data: mujoco.MjData, idx: RobotIndex, obstacle_ids: np.ndarray) -> int:
+    """Number of robot-obstacle contacts in the initial state."""
+    mujoco.mj_forward(model, data)
+    return _count_contacts(data, set(idx.robot_geoms.tolist()), set(obstacle_ids.tolist()))[0]
+
+
+def _count_contacts(data, robot: set, obstacles: set) -> tuple[int, set]:
+    n, pairs = 0, set()
+    for i in range(data.ncon):
+        c = data.contact[i]
+        g1, g2 = int(c.geom1), int(c.geom2)
+        if (g1 in robot and g2 in obstacles) or (g2 in robot and g1 in obstacles):
+            n += 1
+            pairs.add((min(g1, g2), max(g1, g2)))
+    return n, pairs
+
+
+class Navigator:
+    """One closed-loop run of a world (see the module docstring)."""
+
+    def __init__(self, world: World, params: RobotParams, library: JumpLibrary | None,
+                 cfg: NavigatorConfig | None = None, progress: Callable[[str], None] | None = None,
+                 frame_cb: Callable[[mujoco.MjModel, mujoco.MjData, float], None] | None = None):
+        self.world = world
+        self.cfg = cfg or NavigatorConfig()
+        self.params = world_params(world, params)
+        self.library = library
+        self.progress = progress or (lambda m: None)
+        self.frame_cb = frame_cb
+        self.model = build_world_model(world, params)
+        self.data = mujoco.MjData(self.model)
+        mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("home").id)
+        mujoco.mj_forward(self.model, self.data)
+        self.idx = RobotIndex.from_model(self.model)
+        self.obstacle_ids = obstacle_geom_ids(self.model, world)
+        self.gp = GlobalPlanner(self.cfg.global_planner)
+        self.lp = LocalPlanner(self.cfg.local_planner)
+        self.sm = StateMachine(self._select_jump, self.cfg.state_machine)
+        self.mapper = TruthMapper(truth_maps(world, self.cfg.global_planner.resolution_m), self.cfg.sensor_range_m)
+        self.limiter = TorqueLimiter(self.params)
+        self.walking = WalkingController(self.params, self.model)
+        self.banned = np.zeros(self.mapper.full.shape, dtype=bool)
+        self._references: dict[str, object] = {}
+        self.events: list[dict] = []
+
+    # -- jump selection -------------------------------------------------------------------
+    def _select_jump(self, ob: ObstacleAhead) -> JumpEntry | None:
+        if self.cfg.walking_only or self.library is None:
+            return None
+        return self.library.select(ob.sill_m, ob.depth_m, ob.clearance_m)
+
+    def _reference(self, entry: JumpEntry):
+        key = entry.directory
+        if key not in self._references:
+            self._references[key] = load_reference(self.library.cache_dir / entry.directory, self.params)
+        return self._references[key]
+
+    def _event(self, t: float, text: str) -> None:
+        self.events.append({"t": round(t, 3), "event": text})
+        self.progress(f"  t={t:6.2f} s  {text}")
+
+    # -- planning -------------------------------------------------------------------------
+    def _occupancy(self, maps: NavMaps) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        classes = classify(maps, self.cfg.classify, self.banned)
+        occupied = classes == TALL
+        # the world's edge: a ring outside the bounds is occupied (the grid covers the bounds)
+        occ = np.pad(occupied, 1, constant_values=True)
+        jump = np.pad(classes == LOW, 1, constant_values=False)
+        return classes, occ, jump
+
+    def run(self) -> NavResult:
+        cfg, model, data, idx = self.cfg, self.model, self.data, self.idx
+        world = self.world
+        robot_set, obst_set = set(idx.robot_geoms.tolist()), set(self.obstacle_ids.tolist())
+        goal = np.array(world.goal_m, float)
+        start_xy = np.array(world.start[:2], float)
+        max_t = cfg.max_sim_time_s or 40.0 + 4.0 * float(np.linalg.norm(goal - start_xy))
+        substeps = max(1, round(CONTROL_DT_S / model.opt.timestep))
+        plan_every = max(1, round(1.0 / (cfg.plan_rate_hz * CONTROL_DT_S)))
+        log_every = max(1, round(LOG_DT_S / CONTROL_DT_S))
+        self.walking.reset(data, 0.0)
+        res = self.gp.cfg.resolution_m
+        origin_pad = (world.bounds_m[0] - res, world.bounds_m[1] - res)
+
+        path = np.zeros((0, 2))
+        last_plan_t = -1e9
+        last_banned = 0
+        no_path_since = None
+        no_path_reason = ""
+        cmd = VelocityCommand()
+        decision = None
+        jc: JumpController | None = None
+        jump_started_t = None
+        jumps, falls = 0, 0
+        contacts, contact_pairs = 0, set()
+        fall = None
+        reason = ""
+        reached = False
+        goal_since = None
+        local_plan = np.zeros((0, 3))
+        waypoint = start_xy.copy()
+        snapshots: list[Snapshot] = []
+        snap_labels: set[str] = set()
+        log = {k: [] for k in ("t", "base_pos", "base_rpy", "mode", "waypoint", "cmd", "base_vel")}
+        plan_times, lp_times = [], []
+        flight_seen = False
+        path_length = 0.0
+        prev_xy = start_xy.copy()
+        classes = None
+        maps = None
+        wall0 = time.perf_counter()
+        n_steps = int(round(max_t / CONTROL_DT_S))
+        k = 0
+        for k in range(n_steps):
+            t = k * CONTROL_DT_S
+            pos = data.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 3]
+            R = data.xmat[idx.trunk_body].reshape(3, 3)
+            rpy = rpy_from_rotation(R)
+            if k % plan_every == 0:
+                tp = time.perf_counter()
+                pose = np.array([pos[0], pos[1], rpy[2]])
+                v = data.qvel[idx.root_dof_adr:idx.root_dof_adr + 3]
+                wz = (R @ data.qvel[idx.root_dof_adr + 3:idx.root_dof_adr + 6])[2]
+                speed = float(np.linalg.norm(v[:2]))
+                in_jump = decision is not None and decision.mode == Mode.JUMP
+                changed = self.mapper.update(pose[:2]) if not in_jump else False
+                maps = self.mapper.maps()
+                if not in_jump and (t - last_plan_t >= cfg.replan_period_s or int(self.banned.sum()) != last_banned
+                                    or not len(path)):
+                    classes, occ, jump_cells = self._occupancy(maps)
+                    gpath = self.gp.plan(occ, jump_cells, origin_pad, pose[:2], goal)
+                    last_plan_t, last_banned = t, int(self.banned.sum())
+                    if gpath.found:
+                        path = gpath.xy
+                        no_path_since = None
+                    else:
+                        path = np.zeros((0, 2))
+                        no_path_reason = gpath.reason
+                        if no_path_since is None:
+                            no_path_since = t
+                            self._event(t, f"no path: {gpath.reason}")
+                ob, ob_cells = (None, None)
+                wp = None
+                if len(path) and not in_jump:
+                    wp, _ = waypoint_ahead(path, pose[:2], cfg.global_planner.lookahead_m)
+                    ob, ob_cells = obstacle_ahead(path, classes, maps, cfg.state_machine.detect_distance_m)
+                jump_finished = jc is not None and jc.done and speed < 0.1 and abs(wz) < 0.3
+                still = self.walking.standing_still() if self.walking.mode == "stand" else False
+                decision = self.sm.step(t, pose, speed if still or decision is None or decision.mode != Mode.STAND
+                                        else max(speed, 1.0), wp, goal, ob, jump_finished)
+                if decision.untraversable is not None and ob_cells is not None:
+                    self.banned[ob_cells[:, 0], ob_cells[:, 1]] = True
+                    u = decision.untraversable
+                    self._event(t, f"no verified jump for the obstacle at ({u.center_xy[0]:.2f}, {u.center_xy[1]:.2f}): "
+                                   f"sill {u.sill_m:.2f} m, depth {u.depth_m:.2f} m, clearance {u.clearance_m:.2f} m; "
+                                   "marked untraversable")
+                if decision.event:
+                    self._event(t, decision.event)
+                    if decision.phase == Phase.APPROACH and decision.jump is not None:
+                        o = decision.obstacle
+                        self._event(t, f"jump chosen for sill {o.sill_m:.2f} m, depth {o.depth_m:.2f} m, clearance "
+                                       f"{o.clearance_m:.2f} m: cached jump sill {decision.jump.sill_m:.2f} m, head "
+                                       f"{decision.jump.head_m:.2f} m, depth {decision.jump.depth_m:.2f} m")
+                        self._snap(snapshots, snap_labels, "b_prepare", t, pose, classes, maps, path, local_plan,
+                                   decision)
+                    if decision.phase == Phase.JUMP:
+                        entry = decision.jump
+                        jc = JumpController(self.params, self._reference(entry), JumpGains())
+                        jc.start(t, data)
+                        jump_started_t = t
+                        jumps += 1
+                        flight_seen = False
+                    if decision.phase == Phase.POST_JUMP:
+                        self.walking.reset(data, t)
+                        self.lp.reset()
+                        jc = None
+                        path = np.zeros((0, 2))
+                    if decision.phase == Phase.GOAL:
+                        goal_since = t
+                # the walking command
+                if decision.mode == Mode.WALK:
+                    if self.walking.requested_mode != "walk" and self.walking.mode != "standup":
+                        self.walking.set_mode("walk")
+                    try:
+                        lp = self.lp.solve(pose, cmd.as_array(), decision.waypoint_xy, decision.yaw_des,
+                                           command_at_s=plan_every * CONTROL_DT_S)
+                        cmd = VelocityCommand(lp.vx_mps, lp.vy_mps, lp.yaw_rate_rps)
+                        local_plan = lp.p
+                        lp_times.append(lp.solve_time_s)
+                    except SolveError as e:
+                        self._event(t, f"local planner: {e}; stopping this tick")
+                        cmd = VelocityCommand()
+                elif decision.mode == Mode.STAND:
+                    cmd = VelocityCommand()
+                    if self.walking.requested_mode != "stand":
+                        yaw_hold = decision.yaw_des if decision.phase == Phase.PRE_JUMP else None
+                        self.walking.set_mode("stand", yaw=yaw_hold)
+                waypoint = decision.waypoint_xy
+                if "a_walk" not in snap_labels and decision.mode == Mode.WALK and t > 2.0 and len(path) and \
+                        gpath_detour(path, goal):
+                    self._snap(snapshots, snap_labels, "a_walk", t, pose, classes, maps, path, local_plan, decision)
+                if decision.phase == Phase.WALK and jumps > 0 and "d_after" not in snap_labels and len(path):
+                    self._snap(snapshots, snap_labels, "d_after", t, pose, classes, maps, path, local_plan, decision)
+                # stop conditions
+                fall = fall_reason(float(pos[2]), R) if self.walking.mode != "standup" else None
+                if fall is not None:
+                    falls += 1
+                    reason = f"fell: {fall}"
+                    self._event(t, reason)
+                    break
+                if decision.phase == Phase.GOAL and goal_since is not None and t - goal_since > 0.5:
+                    d = float(np.linalg.norm(goal - pose[:2]))
+                    reached = d <= cfg.goal_tolerance_m
+                    reason = "goal reached" if reached else f"stopped {d:.2f} m from the goal"
+                    break
+                if no_path_since is not None and t - no_path_since > cfg.no_path_patience_s:
+                    reason = f"unreachable: {no_path_reason}"
+                    break
+                plan_times.append(time.perf_counter() - tp)
+            # control
+            if decision is not None and decision.mode == Mode.JUMP and jc is not None:
+                tau = jc.compute(data, t)
+                if not flight_seen and jc.phase == "flight":
+                    flight_seen = True
+                    pose_now = np.array([pos[0], pos[1], rpy[2]])
+                    self._snap(snapshots, snap_labels, "c_flight", t, pose_now, classes, maps, path, local_plan, decision)
+            else:
+                tau = self.walking.compute(data, t, cmd)
+            self.idx.set_torques(data, self.limiter.clamp(tau, data.qvel[idx.dof_adr]))
+            for _ in range(substeps):
+                mujoco.mj_step(model, data)
+                n, pairs = _count_contacts(data, robot_set, obst_set)
+                if n:
+                    if not contacts:
+                        names = sorted({mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or str(g)
+                                        for pr in pairs for g in pr})
+                        self._event(t, f"collision: {', '.join(names)}")
+                    contacts += n
+                    contact_pairs |= pairs
+            if self.frame_cb is not None:
+                self.frame_cb(model, data, t)
+            if k % log_every == 0:
+                p = data.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 3].copy()
+                log["t"].append(t)
+                log["base_pos"].append(p)
+                log["base_rpy"].append(rpy_from_rotation(data.xmat[idx.trunk_body].reshape(3, 3)))
+                log["mode"].append(int(decision.mode) if decision is not None else 0)
+                log["waypoint"].append(np.asarray(waypoint, float)[:2].copy())
+                log["cmd"].append(cmd.as_array())
+                log["base_vel"].append(data.qvel[idx.root_dof_adr:idx.root_dof_adr + 3].copy())
+                path_length += float(np.linalg.norm(p[:2] - prev_xy))
+                prev_xy = p[:2].copy()
+        else:
+            reason = f"timeout after {max_t:.0f} s of simulated time"
+        wall = time.perf_counter() - wall0
+        sim_t = float(data.time)
+        final = data.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 2]
+        dist = float(np.linalg.norm(goal - final))
+        pose_end = np.array([final[0], final[1], rpy_from_rotation(data.xmat[idx.trunk_body].reshape(3, 3))[2]])
+        if decision is not None and maps is not None:
+            self._snap(snapshots, snap_labels, "e_end", sim_t, pose_end, classes, maps, path, local_plan, decision)
+        reached = reached or (dist <= cfg.goal_tolerance_m and falls == 0 and reason == "goal reached")
+        summary = {
+            "world": world.name,
+            "reached_goal": bool(reached and dist <= cfg.goal_tolerance_m),
+            "final_distance_m": round(dist, 4),
+            "sim_time_s": round(sim_t, 3),
+            "wall_time_s": round(wall, 3),
+            "realtime_factor": round(sim_t / wall, 3) if wall > 0 else None,
+            "jumps": jumps,
+            "falls": falls,
+            "collisions": int(contacts),
+            "collision_geoms": sorted({mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or str(g)
+                                       for pr in contact_pairs for g in pr}),
+            "path_length_m": round(path_length, 3),
+            "reason": reason,
+            "payload_kg": self.params.payload.mass_kg if self.params.payload.present else 0.0,
+            "walking_only": cfg.walking_only,
+            "sensing": f"world geometry revealed within {cfg.sensor_range_m:g} m (no simulated cameras)",
+            "pose_source": "simulator state",
+            "planning_tick_ms_median": round(1e3 * float(np.median(plan_times)), 3) if plan_times else None,
+            "local_planner_solve_ms_median": round(1e3 * float(np.median(lp_times)), 3) if lp_times else None,
+            "mpc_solve_ms_median": round(1e3 * float(np.median(self.walking.solve_times_s)), 3)
+            if self.walking.solve_times_s else None,
+            "banned_cells": int(self.banned.sum()),
+        }
+        arrays = {"t": np.array(log["t"]), "base_pos": np.array(log["base_pos"]).reshape(-1, 3),
+                  "base_rpy": np.array(log["base_rpy"]).reshape(-1, 3), "mode": np.array(log["mode"], dtype=np.int8),
+                  "waypoint": np.array(log["waypoint"]).reshape(-1, 2), "cmd": np.array(log["cmd"]).reshape(-1, 3),
+                  "base_vel": np.array(log["base_vel"]).reshape(-1, 3)}
+        return NavResult(summary, arrays, snapshots, self.events, world)
+
+    @staticmethod
+    def _body_rates(R, v_world, wz, yaw):
+        c, s = math.cos(yaw), math.sin(yaw)
+        return np.array([c * v_world[0] + s * v_world[1], -s * v_world[0] + c * v_world[1], wz])
+
+    def _snap(self, snaps, labels, label, t, pose, classes, maps, path, local_plan, decision) -> None:
+        if label in labels or classes is None:
+            return
+        labels.add(label)
+        snaps.append(Snapshot(label, float(t), np.array(pose, float), classes.copy(), maps, np.array(path),
+                              np.array(local_plan), np.array(decision.waypoint_xy), float(decision.yaw_des),
+                              int(decision.mode)))
+
+
+def gpath_detour(path: np.ndarray, goal: np.ndarray) -> bool:
+    """The path bends away from the straight line to the goal (the robot walks around something)."""
+    if len(path) < 3:
+        return False
+    L = float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
+    return L > 1.05 * float(np.linalg.norm(goal - path[0])) + 0.05
