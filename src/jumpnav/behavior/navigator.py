@@ -47,19 +47,23 @@ from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex
 from jumpnav.world import World, build_world_model, obstacle_geom_ids, world_params
 
-CONTROL_DT_S = 0.001
-LOG_DT_S = 0.01
+CONTROL_DT_S = 0.001  # control step [s] (1 kHz)
+LOG_DT_S = 0.01  # log.npz sample period [s]
 
 
 @dataclass(frozen=True)
 class NavigatorConfig:
-    """plan_rate_hz: planning ticks per second; replan_period_s: least time between A* runs
+    """plan_rate_hz: planning ticks per second; walking_rate_hz: rate of the walking controller's
+    leg control (500 Hz, its documented lower end; the torques are re-clamped by the
+    TorqueLimiter at every 1 kHz step with the current joint speeds; the jump controller runs at
+    1 kHz); replan_period_s: least time between A* runs
     unless the bans change [s]; goal_tolerance_m: reached within [m]; max_sim_time_s: give up
     after (None: 40 s + 4 s per metre of straight-line distance); no_path_patience_s: stop after
     this long without a path [s]; sensor_range_m: how far the map grows around the robot [m];
     walking_only: never jump (every low obstacle is untraversable)."""
 
     plan_rate_hz: float = 20.0
+    walking_rate_hz: float = 500.0
     replan_period_s: float = 0.5
     goal_tolerance_m: float = 0.3
     max_sim_time_s: float | None = None
@@ -72,7 +76,7 @@ class NavigatorConfig:
     classify: ClassifyConfig = field(default_factory=ClassifyConfig)
 
     def __post_init__(self):
-        for k in ("plan_rate_hz", "replan_period_s", "goal_tolerance_m", "no_path_patience_s", "sensor_range_m"):
+        for k in ("plan_rate_hz", "walking_rate_hz", "replan_period_s", "goal_tolerance_m", "no_path_patience_s", "sensor_range_m"):
             v = getattr(self, k)
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(f"NavigatorConfig.{k} must be finite and > 0, got {v}")
@@ -103,21 +107,34 @@ class NavResult:
     world: World
 
 
-def check_start_free(model: mujoco.MjModel, data: mujoco.MjData, idx: RobotIndex, obstacle_ids: np.ndarray) -> int:
-    """Number of robot-obstacle contacts in the initial state."""
+def geom_masks(model: mujoco.MjModel, idx: RobotIndex, obstacle_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    robot = np.zeros(model.ngeom, dtype=bool)
+    robot[idx.robot_geoms] = True
+    obst = np.zeros(model.ngeom, dtype=bool)
+    obst[obstacle_ids] = True
+    return robot, obst
+
+
+def count_contacts(data: mujoco.MjData, robot: np.ndarray, obst: np.ndarray) -> tuple[int, set]:
+    """Contacts between a robot geom and an obstacle geom in ``data`` (count, geom id pairs)."""
+    if data.ncon == 0:
+        return 0, set()
+    g1 = data.contact.geom1[: data.ncon]
+    g2 = data.contact.geom2[: data.ncon]
+    hit = (robot[g1] & obst[g2]) | (robot[g2] & obst[g1])
+    if not hit.any():
+        return 0, set()
+    return int(hit.sum()), {(int(min(a, b)), int(max(a, b))) for a, b in zip(g1[hit], g2[hit])}
+
+
+def start_contacts(world: World, params: RobotParams) -> int:
+    """Robot-obstacle contacts of the robot standing at the world's start (0 when it is free)."""
+    model = build_world_model(world, params)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
     mujoco.mj_forward(model, data)
-    return _count_contacts(data, set(idx.robot_geoms.tolist()), set(obstacle_ids.tolist()))[0]
-
-
-def _count_contacts(data, robot: set, obstacles: set) -> tuple[int, set]:
-    n, pairs = 0, set()
-    for i in range(data.ncon):
-        c = data.contact[i]
-        g1, g2 = int(c.geom1), int(c.geom2)
-        if (g1 in robot and g2 in obstacles) or (g2 in robot and g1 in obstacles):
-            n += 1
-            pairs.add((min(g1, g2), max(g1, g2)))
-    return n, pairs
+    idx = RobotIndex.from_model(model)
+    return count_contacts(data, *geom_masks(model, idx, obstacle_geom_ids(model, world)))[0]
 
 
 class Navigator:
@@ -176,13 +193,15 @@ class Navigator:
     def run(self) -> NavResult:
         cfg, model, data, idx = self.cfg, self.model, self.data, self.idx
         world = self.world
-        robot_set, obst_set = set(idx.robot_geoms.tolist()), set(self.obstacle_ids.tolist())
+        robot_mask, obst_mask = geom_masks(model, idx, self.obstacle_ids)
         goal = np.array(world.goal_m, float)
         start_xy = np.array(world.start[:2], float)
         max_t = cfg.max_sim_time_s or 40.0 + 4.0 * float(np.linalg.norm(goal - start_xy))
         substeps = max(1, round(CONTROL_DT_S / model.opt.timestep))
         plan_every = max(1, round(1.0 / (cfg.plan_rate_hz * CONTROL_DT_S)))
         log_every = max(1, round(LOG_DT_S / CONTROL_DT_S))
+        walk_every = max(1, round(1.0 / (cfg.walking_rate_hz * CONTROL_DT_S)))
+        tau = None
         self.walking.reset(data, 0.0)
         res = self.gp.cfg.resolution_m
         origin_pad = (world.bounds_m[0] - res, world.bounds_m[1] - res)
@@ -329,12 +348,12 @@ class Navigator:
                     flight_seen = True
                     pose_now = np.array([pos[0], pos[1], rpy[2]])
                     self._snap(snapshots, snap_labels, "c_flight", t, pose_now, classes, maps, path, local_plan, decision)
-            else:
+            elif k % walk_every == 0 or tau is None:
                 tau = self.walking.compute(data, t, cmd)
             self.idx.set_torques(data, self.limiter.clamp(tau, data.qvel[idx.dof_adr]))
             for _ in range(substeps):
                 mujoco.mj_step(model, data)
-                n, pairs = _count_contacts(data, robot_set, obst_set)
+                n, pairs = count_contacts(data, robot_mask, obst_mask)
                 if n:
                     if not contacts:
                         names = sorted({mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or str(g)

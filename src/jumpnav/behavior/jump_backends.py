@@ -1,0 +1,98 @@
+"""The jump library's optimizer and verifier: the jump optimization (:mod:`jumpnav.jump`, CasADi
++ IPOPT with its independent check) and the MuJoCo jump simulation (:mod:`jumpnav.sim.jump_sim`,
+the 3D robot under its torque limits, window contacts counted).
+
+``optimize(request, out_dir)`` writes ``trajectory.npz`` and ``summary.json`` into ``out_dir``
+and returns the geometry the state machine needs (the lower bar's faces and the landing x,
+relative to the take-off x). ``verify(out_dir, payload_kg)`` simulates that trajectory in its
+window and accepts it only when it cleared with zero window contacts and landed upright.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from jumpnav.behavior.jump_library import JumpRequest
+from jumpnav.errors import JumpnavError, SolveError
+from jumpnav.robot.params import RobotParams
+
+VERIFY_WINDOW_WIDTH_M = 0.60  # opening simulated in verification: narrower than the worlds' [m]
+
+
+def trajectory_geometry(q: np.ndarray, obstacles: np.ndarray) -> dict:
+    """Lower bar faces and landing x relative to the take-off x (q[0, 0])."""
+    x0 = float(q[0, 0])
+    obs = np.asarray(obstacles, float).reshape(-1, 4)
+    lower = obs[np.argmin(obs[:, 2])] if len(obs) else np.array([0.45, 0.5, 0.0, 0.0])
+    return {"bar_near_x_m": float(lower[0] - x0), "bar_far_x_m": float(lower[1] - x0),
+            "landing_x_m": float(q[-1, 0] - x0)}
+
+
+class JumpBackends:
+    """Optimizer and verifier for :class:`jumpnav.behavior.jump_library.JumpLibrary`."""
+
+    def __init__(self, params: RobotParams, distance_m: float | None = None, progress=None,
+                 require_optimizer_check: bool = True):
+        """``require_optimizer_check``: refuse a solution that fails the optimizer's own
+        independent check (re-integration, exact clearance, limits). When False such a solution
+        still goes on to the MuJoCo verification, which alone decides, and the check's failures
+        are kept in its summary."""
+        self.require_optimizer_check = require_optimizer_check
+        self.params = params
+        self.distance_m = distance_m
+        self.progress = progress or (lambda m: None)
+        self._last_result = None
+
+    def _params_for(self, payload_kg: float) -> RobotParams:
+        base = self.params
+        if abs((base.payload.mass_kg if base.payload.present else 0.0) - payload_kg) < 1e-9:
+            return base
+        return base.with_payload(payload_kg)
+
+    def optimize(self, req: JumpRequest, out: Path) -> dict:
+        from jumpnav.jump.optimize import optimize_jump
+        from jumpnav.jump.trajectory import save_npz
+        from jumpnav.jump.window import DEFAULT_DISTANCE_M, Window
+
+        params = self._params_for(req.payload_kg)
+        head = req.head_m if req.head_m < 2.9 else math.inf
+        window = Window(sill_m=req.sill_m, head_m=head, depth_m=req.depth_m,
+                        distance_m=self.distance_m or DEFAULT_DISTANCE_M)
+        warm = self._last_result if (self._last_result is not None and self._last_result.params is params) else None
+        try:
+            result = optimize_jump(params, window, warm_from=warm)
+        except SolveError:
+            if warm is None:
+                raise
+            result = optimize_jump(params, window)
+        if not result.success and self.require_optimizer_check:
+            raise SolveError("the optimized jump failed its independent check: "
+                             + "; ".join(result.verification.failures), status="verification")
+        self._last_result = result
+        if not result.success:
+            self.progress("  the optimizer's own check failed (" + "; ".join(result.verification.failures)
+                          + "); MuJoCo decides")
+        out.mkdir(parents=True, exist_ok=True)
+        save_npz(result.trajectory, out / "trajectory.npz")
+        (out / "summary.json").write_text(json.dumps(result.summary(), indent=2, default=float))
+        return trajectory_geometry(result.trajectory.q, result.trajectory.obstacles)
+
+    def verify(self, out: Path, payload_kg: float) -> tuple[bool, str, dict]:
+        from jumpnav.control.jump_reference import load_reference
+        from jumpnav.sim.jump_sim import JumpSimConfig, simulate_jump
+
+        params = self._params_for(payload_kg)
+        try:
+            ref = load_reference(out, params)
+            res, _log, _scene = simulate_jump(params, ref, config=JumpSimConfig(window_width_m=VERIFY_WINDOW_WIDTH_M))
+        except JumpnavError as e:
+            return False, f"simulation refused: {e}", {}
+        d = res.to_dict()
+        (out / "sim_summary.json").write_text(json.dumps(d, indent=2, default=float))
+        details = {"window_contacts": res.window_contacts, "min_bar_clearance_m": res.min_bar_clearance_m,
+                   "landed_upright": res.landed_upright, "cleared": res.cleared}
+        return bool(res.success), "; ".join(res.failures), details

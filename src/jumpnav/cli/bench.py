@@ -1,0 +1,104 @@
+"""``jumpnav bench navigation [--worlds N] [--seed S]``: success rates over generated worlds,
+with jumping and with walking only (each world is run twice, in MuJoCo, closed loop)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from jumpnav.cli.common import add_json_arg, emit_json, info, robot_params
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
+    return v
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("bench", help="benchmarks that run the whole system")
+    bsub = p.add_subparsers(dest="bench_command", required=True)
+    n = bsub.add_parser("navigation", help="success rate over generated worlds, jumping vs walking only")
+    n.add_argument("--worlds", type=_positive_int, default=20, help="number of worlds (default 20)")
+    n.add_argument("--seed", type=int, default=0, help="first world seed (default 0)")
+    n.add_argument("--out", type=Path, help="keep each run's report in this folder")
+    n.add_argument("--jump-cache", type=Path, metavar="DIR", help="folder of verified jumps")
+    add_json_arg(n)
+    n.set_defaults(func=_bench_navigation)
+
+
+def bench_navigation(params, n_worlds: int, seed: int, out: Path | None = None, cache: Path | None = None,
+                     progress=info) -> dict:
+    """Run the worlds; returns {"worlds": [...], "success_rate_jumping": ..., ...}."""
+    import tempfile
+
+    from jumpnav.behavior.world_generator import generate_world, is_window_only
+    from jumpnav.cli.navigate import make_library, run_world
+    from jumpnav.world import world_params
+
+    rows = []
+    tmp = tempfile.TemporaryDirectory() if out is None else None
+    root = Path(tmp.name) if tmp else out
+    libraries = {}
+    t0 = time.perf_counter()
+    for i in range(n_worlds):
+        world = generate_world(seed + i)
+        wp = world_params(world, params)
+        key = world.payload_kg
+        if key not in libraries:
+            libraries[key] = make_library(wp, world.payload_kg, cache, progress)
+        row = {"world": world.name, "window_only": is_window_only(world)}
+        for label, walking_only in (("jumping", False), ("walking_only", True)):
+            s = run_world(world, params, root / world.name / label, walking_only=walking_only,
+                          library=None if walking_only else libraries[key], progress=lambda m: None)
+            row[label] = {k: s[k] for k in ("reached_goal", "final_distance_m", "jumps", "falls", "collisions",
+                                            "sim_time_s", "wall_time_s", "reason")}
+        rows.append(row)
+        j, w = row["jumping"], row["walking_only"]
+        progress(f"[{i + 1}/{n_worlds}] {world.name}: jumping {'OK ' if j['reached_goal'] else 'FAIL'} "
+                 f"({j['jumps']} jumps, {j['collisions']} coll., {j['reason']}); walking only "
+                 f"{'OK ' if w['reached_goal'] else 'fail'} ({w['reason']}); {time.perf_counter() - t0:.0f} s")
+    if tmp:
+        tmp.cleanup()
+
+    def rate(sel, label):
+        sel = list(sel)
+        return round(sum(r[label]["reached_goal"] for r in sel) / len(sel), 4) if sel else None
+
+    wo = [r for r in rows if r["window_only"]]
+    sim = sum(r[k]["sim_time_s"] for r in rows for k in ("jumping", "walking_only"))
+    wall = sum(r[k]["wall_time_s"] for r in rows for k in ("jumping", "walking_only"))
+    ok_runs = [r["jumping"] for r in rows if r["jumping"]["reached_goal"]]
+    return {
+        "worlds": rows, "n_worlds": n_worlds, "seed": seed,
+        "success_rate_jumping": rate(rows, "jumping"),
+        "success_rate_walking_only": rate(rows, "walking_only"),
+        "window_only_worlds": len(wo),
+        "window_only_success_jumping": rate(wo, "jumping"),
+        "window_only_success_walking_only": rate(wo, "walking_only"),
+        "successful_runs_without_collision_or_fall": sum(1 for r in ok_runs if r["collisions"] == 0 and r["falls"] == 0),
+        "realtime_factor": round(sim / wall, 3) if wall > 0 else None,
+    }
+
+
+def _bench_navigation(args) -> int:
+    params = robot_params(args)
+    res = bench_navigation(params, args.worlds, args.seed, args.out, args.jump_cache)
+    if args.out is not None:
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "bench_summary.json").write_text(json.dumps(res, indent=2))
+    if args.json:
+        emit_json(res)
+    else:
+        print(f"success with jumping: {res['success_rate_jumping']:.0%}; walking only: "
+              f"{res['success_rate_walking_only']:.0%}; window-only worlds ({res['window_only_worlds']}): jumping "
+              f"{res['window_only_success_jumping']}, walking only {res['window_only_success_walking_only']}; "
+              f"real-time factor {res['realtime_factor']}", file=sys.stdout)
+    return 0

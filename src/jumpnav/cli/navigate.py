@@ -1,0 +1,143 @@
+"""``jumpnav navigate W.yaml --out DIR``: the closed navigation loop on a world file.
+
+Writes into DIR: ``summary.json``, ``log.npz`` (t, base_pos, base_rpy, mode 0 stand / 1 walk /
+2 jump, waypoint), ``events.json``, ``snapshots.png`` (Fig. 5-like) and ``topview.png``.
+Exit code 0 when the goal is reached, 1 when not, 2 for bad input (nothing simulated then).
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from jumpnav.cli.common import add_json_arg, emit_json, finite_pos, info, robot_params
+from jumpnav.errors import ParameterError
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("navigate", help="walk and jump to the goal of a world file (closed loop in MuJoCo)")
+    p.add_argument("world", type=Path, help="world file (YAML)")
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    add_json_arg(p)
+    p.add_argument("--video", type=Path, metavar="FILE.mp4", help="render a video (needs an offscreen renderer)")
+    p.add_argument("--perfect-sensing", action="store_true",
+                   help="no sensor noise or drift (the maps come from the world geometry within sensor range)")
+    p.add_argument("--walking-only", action="store_true", help="never jump")
+    p.add_argument("--max-time", type=finite_pos, metavar="S", help="simulated time limit [s]")
+    p.add_argument("--jump-cache", type=Path, metavar="DIR",
+                   help="folder of verified jumps (default $JUMPNAV_CACHE or ~/.cache/jumpnav/jumps)")
+    p.set_defaults(func=_navigate)
+
+
+def jump_cache_dir(params, explicit: Path | None) -> Path:
+    """The cache folder for this robot (parameters and payload): a fingerprint keeps jumps of
+    different robots apart."""
+    root = explicit or Path(os.environ.get("JUMPNAV_CACHE", Path.home() / ".cache" / "jumpnav" / "jumps"))
+    fp = hashlib.sha1(repr(params).encode()).hexdigest()[:12]
+    return Path(root) / fp
+
+
+def check_world(world, params) -> None:
+    """Bad input that must stop the run before anything is simulated."""
+    from jumpnav.behavior.navigator import start_contacts
+
+    gx, gy = world.goal_m
+    for s in world.solids():
+        if s.z_bottom_m < 0.3 and bool(s.contains_xy(gx, gy)):
+            raise ParameterError(f"{world.source}: goal {list(world.goal_m)} lies inside obstacle {s.name!r}")
+    n = start_contacts(world, params)
+    if n:
+        raise ParameterError(f"{world.source}: the robot at start {list(world.start)} is in collision with an "
+                             f"obstacle ({n} contacts)")
+
+
+def make_library(params, payload_kg: float, cache: Path | None, progress):
+    from jumpnav.behavior.jump_backends import JumpBackends
+    from jumpnav.behavior.jump_library import JumpLibrary
+
+    backends = JumpBackends(params, progress=progress)
+    return JumpLibrary(jump_cache_dir(params, cache), payload_kg, backends.optimize, backends.verify,
+                       progress=progress)
+
+
+def run_world(world, params, out: Path, *, walking_only=False, max_time=None, cache=None, video=None,
+              progress=info, perfect_sensing=True, library=None) -> dict:
+    """Run one world and write its report into ``out``; returns the summary."""
+    from jumpnav.behavior.navigator import Navigator, NavigatorConfig
+    from jumpnav.viz.navigation import snapshots_figure, topview_figure
+    from jumpnav.world import world_params
+
+    wparams = world_params(world, params)
+    if library is None and not walking_only:
+        library = make_library(wparams, world.payload_kg, cache, progress)
+    recorder = None
+    if video is not None:
+        from jumpnav.sim.jump_video import VideoRecorder
+        recorder = VideoRecorder(fps=30.0)
+    frame_cb = None
+    if recorder is not None:
+        every = max(1, round(1.0 / (recorder.fps * 0.001)))
+
+        def frame_cb(model, data, t, _n=[0]):
+            _n[0] += 1
+            if _n[0] % every == 0:
+                recorder.capture(model, data)
+    cfg = NavigatorConfig(walking_only=walking_only, max_sim_time_s=max_time)
+    nav = Navigator(world, params, library, cfg, progress=progress, frame_cb=frame_cb)
+    progress(f"navigating {world.name}: start {list(world.start)}, goal {list(world.goal_m)}, payload "
+             f"{world.payload_kg:g} kg{' (walking only)' if walking_only else ''}")
+    result = nav.run()
+    summary = result.summary
+    summary["perfect_sensing"] = bool(perfect_sensing)
+    out.mkdir(parents=True, exist_ok=True)
+    np.savez(out / "log.npz", **result.log)
+    (out / "events.json").write_text(json.dumps(result.events, indent=1))
+    snapshots_figure(result.snapshots, world, out / "snapshots.png")
+    topview_figure(world, result.log, summary, result.events, out / "topview.png")
+    if recorder is not None:
+        from jumpnav.robot.mjcf import to_xml
+        from jumpnav.sim.jump_video import VideoUnavailable
+        from jumpnav.world import world_scene_mjcf
+        try:
+            path, backend = recorder.save(video, to_xml(world_scene_mjcf(world, wparams)))
+            summary["video"] = str(path)
+            progress(f"video: {path} ({backend})")
+        except VideoUnavailable as e:
+            summary["video"] = None
+            progress(f"no video: {e}")
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    return summary
+
+
+def _navigate(args) -> int:
+    from jumpnav.world import load_world, world_params
+
+    params = robot_params(args)
+    world = load_world(args.world)
+    check_world(world, world_params(world, params))
+    out: Path = args.out
+    if out.exists() and not out.is_dir():
+        raise ParameterError(f"--out {out} exists and is not a folder")
+    fresh = not out.exists()
+    try:
+        summary = run_world(world, params, out, walking_only=args.walking_only, max_time=args.max_time,
+                            cache=args.jump_cache, video=args.video, perfect_sensing=args.perfect_sensing)
+    except BaseException:
+        if fresh and out.exists():
+            shutil.rmtree(out, ignore_errors=True)
+        raise
+    if args.json:
+        emit_json(summary)
+    else:
+        ok = "reached the goal" if summary["reached_goal"] else "did NOT reach the goal"
+        print(f"{world.name}: {ok} ({summary['reason']}); {summary['jumps']} jumps, {summary['collisions']} "
+              f"collisions, {summary['falls']} falls, {summary['path_length_m']:.2f} m in {summary['sim_time_s']:.1f} s "
+              f"(wall {summary['wall_time_s']:.1f} s); report: {out.resolve()}", file=sys.stderr if args.json else sys.stdout)
+    return 0 if summary["reached_goal"] else 1
