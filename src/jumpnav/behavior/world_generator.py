@@ -36,10 +36,11 @@ def generate_world(seed: int, window_only: bool | None = None, payload_kg: float
     # wall pieces either side of the window, along `across`
     half_open = width / 2 + post
     reach = [(-1, (wy - 0.0) / max(abs(across[1]), 1e-6)), (+1, (W - wy) / max(abs(across[1]), 1e-6))]
+    gap_side = int(rng.integers(0, 2))
     for i, (side, dist) in enumerate(reach):
         length = dist - half_open + 0.3
-        if not window_only and i == int(rng.integers(0, 2)):
-            length = max(0.3, dist - half_open - 1.3)  # leave a walkable gap at this end
+        if not window_only and i == gap_side:
+            length = max(0.3, dist - half_open - 1.7)  # leave a walkable gap at this end
         c = np.array([wx, wy]) + side * across * (half_open + length / 2)
         obstacles.append(Box(center_m=(float(c[0]), float(c[1])), size_m=(WALL_THICKNESS_M, float(length), WALL_HEIGHT_M),
                              yaw_rad=yaw, name=f"wall_{i}"))
@@ -59,7 +60,7 @@ def generate_world(seed: int, window_only: bool | None = None, payload_kg: float
         rel = p - np.array([wx, wy])
         along = rel @ np.array([math.cos(yaw), math.sin(yaw)])
         near_window = abs(along) < 1.6 and abs(rel @ across) < 1.6
-        near_wall = abs(along) < 0.9
+        near_wall = abs(along) < (0.9 if window_only else 1.8)
         apart = all(np.linalg.norm(p - np.array(b.center_m)) > 1.2 for b in obstacles if isinstance(b, Box)
                     and b.name.startswith("box"))
         if clear and apart and not near_window and not near_wall:
