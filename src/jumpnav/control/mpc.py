@@ -25,7 +25,7 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
-from jumpnav.control.srb_model import NU, NX, SrbDynamics, rz, skew
+from jumpnav.control.srb_model import NU, NX, SrbDynamics, rz
 from jumpnav.errors import ParameterError, SolveError
 from jumpnav.robot.params import GRAVITY_M_S2
 
@@ -42,8 +42,8 @@ class MpcWeights:
     x: float = 5.0
     y: float = 5.0
     z: float = 50.0
-    omega_x: float = 0.1
-    omega_y: float = 0.1
+    omega_x: float = 1.0
+    omega_y: float = 1.0
     omega_z: float = 0.5
     vx: float = 2.0
     vy: float = 2.0
@@ -198,16 +198,19 @@ class ConvexMpc:
     # ---- build ------------------------------------------------------------------------
     def build(self, x0: np.ndarray, x_ref: np.ndarray, feet_rel_com: np.ndarray, contact: np.ndarray) -> QpProblem:
         """The QP for state x0 (13), reference x_ref (horizon, 13), feet relative to the COM
-        (4, 3, world) [m] and contact table (horizon, 4) bool."""
+        [m, world axes] (4, 3), or per step (horizon, 4, 3), and contact table (horizon, 4) bool."""
         t0 = time.perf_counter()
         n, dt = self.s.horizon, self.s.dt_s
         x0 = np.asarray(x0, dtype=float)
         x_ref = np.asarray(x_ref, dtype=float)
         contact = np.asarray(contact, dtype=bool)
-        if x0.shape != (NX,) or x_ref.shape != (n, NX) or contact.shape != (n, 4) or np.shape(feet_rel_com) != (4, 3):
-            raise ParameterError(f"MPC build: expected x0 ({NX},), x_ref ({n}, {NX}), feet (4, 3), contact ({n}, 4); "
-                                 f"got {x0.shape}, {x_ref.shape}, {np.shape(feet_rel_com)}, {contact.shape}")
-        if not (np.all(np.isfinite(x0)) and np.all(np.isfinite(x_ref)) and np.all(np.isfinite(feet_rel_com))):
+        feet = np.asarray(feet_rel_com, dtype=float)
+        if feet.shape == (4, 3):
+            feet = np.broadcast_to(feet, (n, 4, 3))
+        if x0.shape != (NX,) or x_ref.shape != (n, NX) or contact.shape != (n, 4) or feet.shape != (n, 4, 3):
+            raise ParameterError(f"MPC build: expected x0 ({NX},), x_ref ({n}, {NX}), feet (4, 3) or ({n}, 4, 3), "
+                                 f"contact ({n}, 4); got {x0.shape}, {x_ref.shape}, {np.shape(feet_rel_com)}, {contact.shape}")
+        if not (np.all(np.isfinite(x0)) and np.all(np.isfinite(x_ref)) and np.all(np.isfinite(feet))):
             raise ParameterError("MPC build: state, reference and foot positions must be finite")
         yaws = x_ref[:, 2]
         c, s = np.cos(yaws), np.sin(yaws)
@@ -215,8 +218,10 @@ class ConvexMpc:
         Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1], Rz[:, 2, 2] = c, -s, s, c, 1.0
         RzT = np.transpose(Rz, (0, 2, 1))
         inv_iw = Rz @ self.dyn._inv_inertia_body @ RzT                     # (n, 3, 3)
-        sk = np.stack([skew(r) for r in feet_rel_com])                      # (4, 3, 3)
-        m_rot = np.einsum("kab,ibc->kiac", inv_iw, sk)                       # (n, 4, 3, 3)
+        sk = np.zeros((n, 4, 3, 3))                                          # skew(r) per step and foot
+        sk[..., 0, 1], sk[..., 0, 2], sk[..., 1, 2] = -feet[..., 2], feet[..., 1], -feet[..., 0]
+        sk[..., 1, 0], sk[..., 2, 0], sk[..., 2, 1] = feet[..., 2], -feet[..., 1], feet[..., 0]
+        m_rot = np.einsum("kab,kibc->kiac", inv_iw, sk)                      # (n, 4, 3, 3)
         m_rpy = np.einsum("kab,kibc->kiac", RzT, m_rot)
         mass = self.dyn.body.mass_kg
         bd = np.zeros((n, 12, 4, 3))

@@ -26,17 +26,23 @@ class SwingSettings:
     """Swing apex height [m], Raibert gains, foothold clamp [m], Cartesian PD gains [N/m, N s/m]."""
 
     apex_m: float = 0.07
+    touchdown_depth_m: float = 0.01
+    xy_fraction: float = 0.85
     k_velocity: float = 0.03
     max_offset_m: float = 0.25
-    kp_xy: float = 700.0
-    kp_z: float = 150.0
-    kd: float = 7.0
+    kp_xy: float = 1000.0
+    kp_z: float = 1000.0
+    kd: float = 15.0
 
     def __post_init__(self):
         for name in ("apex_m", "max_offset_m", "kp_xy", "kp_z", "kd"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
                 raise ParameterError(f"SwingSettings.{name} must be finite and > 0, got {v!r}")
+        if not (0.0 <= self.touchdown_depth_m < 0.05):
+            raise ParameterError(f"SwingSettings.touchdown_depth_m must be in [0, 0.05) m, got {self.touchdown_depth_m!r}")
+        if not (0.5 <= self.xy_fraction <= 1.0):
+            raise ParameterError(f"SwingSettings.xy_fraction must be in [0.5, 1], got {self.xy_fraction!r}")
         if not np.isfinite(self.k_velocity) or self.k_velocity < 0:
             raise ParameterError(f"SwingSettings.k_velocity must be finite and >= 0, got {self.k_velocity!r}")
 
@@ -49,13 +55,21 @@ def bezier(s: float) -> tuple[float, float]:
     return s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s)
 
 
-def swing_point(p0: np.ndarray, pf: np.ndarray, apex_m: float, s: float, duration_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """Position and velocity (world) at swing phase s in [0, 1] of a swing of duration_s [s]."""
+def swing_point(p0: np.ndarray, pf: np.ndarray, apex_m: float, s: float, duration_s: float,
+                xy_fraction: float = 1.0, depth_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Position and velocity (world) at swing phase s in [0, 1] of a swing of duration_s [s].
+
+    The horizontal motion is done by ``xy_fraction`` of the swing (the foot then comes straight
+    down), and the vertical profile ends ``depth_m`` below ``pf``, so that a lagging foot still
+    lands on time and without horizontal speed.
+    """
     s = float(np.clip(s, 0.0, 1.0))
-    b, db = bezier(s)
+    sx = min(1.0, s / xy_fraction)
+    b, db = bezier(sx)
     p = p0 + (pf - p0) * b
-    v = (pf - p0) * db / duration_s
-    top = max(p0[2], pf[2]) + apex_m
+    v = (pf - p0) * db / (duration_s * xy_fraction) if sx < 1.0 else np.zeros(3)
+    pf = np.array([pf[0], pf[1], pf[2] - depth_m])
+    top = max(p0[2], pf[2] + depth_m) + apex_m
     if s < 0.5:
         bz, dbz = bezier(2 * s)
         p[2] = p0[2] + (top - p0[2]) * bz

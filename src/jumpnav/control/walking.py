@@ -95,10 +95,15 @@ class WalkingSettings:
         gait_segments: trot cycle in MPC steps (10 x 30 ms = 0.3 s).
         accel_m_s2, yaw_accel_rad_s2: rate limits of the command filter.
         stance_kd: Cartesian damping of stance feet [N s/m]; joint_kd: joint damping [N m s/rad].
+        leg_bias_compensation: add the legs' gravity and Coriolis torques (MuJoCo's qfrc_bias of
+            the leg joints, i.e. the model built from the same RobotParams) to every leg, so that
+            stance feet push with the MPC's force and swing feet are not dragged down.
         position_lead_max_m, yaw_lead_max_rad: how far the integrated reference may run ahead.
         standup_fold_s, standup_rise_s: stand-up phase durations [s]; standup_kp, standup_kd: joint PD.
         settle_speed_m_s, settle_rate_rad_s, settle_time_s: "standing still" thresholds.
         turn_gain, turn_tolerance_rad: turning in place to a commanded stop yaw.
+        trim_gain_per_s, trim_max: integral action on roll, pitch [rad] and height [m] errors,
+            added to the MPC reference (limited to trim_max).
         fall: fall criteria.
     """
 
@@ -109,6 +114,9 @@ class WalkingSettings:
     yaw_accel_rad_s2: float = 4.0
     stance_kd: float = 5.0
     joint_kd: float = 0.1
+    leg_bias_compensation: bool = True
+    trim_gain_per_s: float = 2.0
+    trim_max: float = 0.04
     position_lead_max_m: float = 0.1
     yaw_lead_max_rad: float = 0.2
     standup_fold_s: float = 0.5
@@ -218,6 +226,7 @@ class WalkingController:
         self._foothold = np.zeros((4, 3))
         self._was_swing = np.zeros(4, dtype=bool)
         self._still_since: float | None = None
+        self._trim = np.zeros(3)
         self._t = t
         self.fall: str | None = None
         low = x.p_origin[2] < 0.75 * self.params.standing_height_m()
@@ -273,6 +282,8 @@ class WalkingController:
             tau = self._standup_torques(x, t)
         else:
             tau = self._locomotion_torques(x, t, dt, cmd)
+            if self.s.leg_bias_compensation:
+                tau = tau + data.qfrc_bias[self.idx.dof_adr]
         self._update_still(x, t)
         return self.limiter.clamp(tau, x.qd.ravel())
 
@@ -424,7 +435,8 @@ class WalkingController:
             J = foot_jacobian(g, x.q[i])
             v_b = J @ x.qd[i]
             if swing_phase[i] >= 0:
-                p_w, v_w = swing_point(self._swing_p0[i], self._foothold[i], s.swing.apex_m, swing_phase[i], swing_s)
+                p_w, v_w = swing_point(self._swing_p0[i], self._foothold[i], s.swing.apex_m, swing_phase[i], swing_s,
+                                       s.swing.xy_fraction, s.swing.touchdown_depth_m)
                 p_des_b = x.R.T @ (p_w - x.p_origin)
                 v_des_b = x.R.T @ (v_w - x.v_origin) - np.cross(x.omega_body, p_des_b)
                 tau[i] = cartesian_pd(J, feet_b[i], v_b, p_des_b, v_des_b, s.swing.kp(), s.swing.kd)
@@ -448,10 +460,19 @@ class WalkingController:
         s = self.s.mpc
         table = self._gait.table(step, s.horizon)
         contact_now = table[0]
-        feet = np.where(contact_now[:, None], feet_w, self._foothold) - x.p_com
+        feet_now = np.where(contact_now[:, None], feet_w, self._foothold)
         x0 = np.concatenate([[x.rpy[0], x.rpy[1], self._yaw_unwrapped], x.p_com, x.omega_world, x.v_com, [1.0]])
+        # slow integral action on height and level (model mismatch: leg dynamics, contact softness)
+        ki, lim = self.s.trim_gain_per_s * s.dt_s, self.s.trim_max
+        self._trim += np.clip(ki * (np.array([0.0, 0.0, self.com_height_m]) - x0[[0, 1, 5]]), -1e-3, 1e-3)
+        self._trim = np.clip(self._trim, -lim, lim)
         ref = reference_trajectory(x0, np.append(self._p_des, 0.0), self._yaw_des, v_world, yaw_rate,
-                                   self.com_height_m, s.horizon, s.dt_s)
+                                   self.com_height_m + self._trim[2], s.horizon, s.dt_s)
+        ref[:, 0:2] += self._trim[0:2]
+        # feet relative to the COM predicted at each step (moving with the reference velocity)
+        com_k = x.p_com[None, :] + np.cumsum(np.vstack([np.zeros((1, 3)), ref[:-1, 9:12]]), axis=0) * s.dt_s
+        com_k[:, 2] = x.p_com[2]
+        feet = feet_now[None, :, :] - com_k[:, None, :]
         qp = self.mpc.build(x0, ref, feet, table)
         try:
             sol = self.mpc.solve(qp)
