@@ -14,7 +14,7 @@ from jumpnav.errors import JumpnavError
 
 # Command modules, each with register(subparsers). Listed by name so that a command
 # group's heavy imports happen only when it is used.
-COMMAND_MODULES = ("model", "demo")
+COMMAND_MODULES = ("model", "demo", "walk")
 
 
 def build_parser() -> argparse.ArgumentParser:

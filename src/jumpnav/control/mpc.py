@@ -36,8 +36,8 @@ BLOCKS = ("dynamics", "friction", "normal_force")
 class MpcWeights:
     """Diagonal state weights (per unit error squared) and the force weight [1/N^2]."""
 
-    roll: float = 10.0
-    pitch: float = 10.0
+    roll: float = 50.0
+    pitch: float = 50.0
     yaw: float = 10.0
     x: float = 5.0
     y: float = 5.0

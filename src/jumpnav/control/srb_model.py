@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from jumpnav.errors import ParameterError
 from jumpnav.robot.params import GRAVITY_M_S2, LEGS, RobotParams, inertia_matrix, leg_signs, mirror_inertia_y, physical_inertia
 
 NX = 13
@@ -53,15 +54,17 @@ class RigidBody:
 
 
 def _parts(params: RobotParams):
-    """(mass, position in body frame, 3x3 inertia in body axes) of every part at the stance."""
+    """(mass, position in body frame, 3x3 inertia in body axes, fixed to the trunk?) of every part
+    at the stance. Trunk, payload, abad links and the abad and hip rotors move with the trunk;
+    thighs, shanks and knee rotors swing with the legs."""
     g, r = params.leg, params.rotor
-    yield params.body.mass_kg, np.zeros(3), inertia_matrix(physical_inertia(params.body.inertia_kgm2))
+    yield params.body.mass_kg, np.zeros(3), inertia_matrix(physical_inertia(params.body.inertia_kgm2)), True
     if params.payload.present:
         p = params.payload
         sx, sy, sz = p.size_m
         m = p.mass_kg
         yield m, np.array(params.payload_center_m()), np.diag([m * (sy**2 + sz**2) / 12, m * (sx**2 + sz**2) / 12,
-                                                              m * (sx**2 + sy**2) / 12])
+                                                              m * (sx**2 + sy**2) / 12]), True
     q1, q2 = params.stance.hip_rad, params.stance.knee_rad
     for leg in LEGS:
         sxl, syl = leg_signs(leg)
@@ -74,23 +77,37 @@ def _parts(params: RobotParams):
         abad = np.array(g.abad_location_m) * [sxl, syl, 1.0]
         hip = abad + np.array(g.hip_location_m) * mirror
         knee = hip + _ry(q1) @ np.array([0.0, 0.0, -g.hip.length_m])
-        yield g.abad.mass_kg, abad + np.array(g.abad.com_m) * mirror, six(g.abad)
-        yield g.hip.mass_kg, hip + _ry(q1) @ (np.array(g.hip.com_m) * mirror), _ry(q1) @ six(g.hip) @ _ry(q1).T
+        yield g.abad.mass_kg, abad + np.array(g.abad.com_m) * mirror, six(g.abad), True
+        yield g.hip.mass_kg, hip + _ry(q1) @ (np.array(g.hip.com_m) * mirror), _ry(q1) @ six(g.hip) @ _ry(q1).T, False
         yield g.knee.mass_kg, knee + _ry(q1 + q2) @ (np.array(g.knee.com_m) * mirror), \
-            _ry(q1 + q2) @ six(g.knee) @ _ry(q1 + q2).T
+            _ry(q1 + q2) @ six(g.knee) @ _ry(q1 + q2).T, False
         cross, spin = r.inertia_cross_kgm2, r.inertia_spin_kgm2
-        yield r.mass_kg, np.array(g.abad_rotor_location_m) * [sxl, syl, 1.0], np.diag([spin, cross, cross])
-        yield r.mass_kg, abad + np.array(g.hip_rotor_location_m) * mirror, np.diag([cross, spin, cross])
-        yield r.mass_kg, hip + _ry(q1) @ (np.array(g.knee_rotor_location_m) * mirror), np.diag([cross, spin, cross])
+        yield r.mass_kg, np.array(g.abad_rotor_location_m) * [sxl, syl, 1.0], np.diag([spin, cross, cross]), True
+        yield r.mass_kg, abad + np.array(g.hip_rotor_location_m) * mirror, np.diag([cross, spin, cross]), True
+        yield r.mass_kg, hip + _ry(q1) @ (np.array(g.knee_rotor_location_m) * mirror), np.diag([cross, spin, cross]), False
 
 
-def rigid_body(params: RobotParams) -> RigidBody:
-    """The composite rigid body of the whole robot at the standing pose."""
+INERTIA_MODELS = ("trunk", "composite")
+
+
+def rigid_body(params: RobotParams, inertia_model: str = "trunk") -> RigidBody:
+    """The robot as one rigid body at the standing pose: total mass and whole-robot COM.
+
+    ``inertia_model``: "composite" counts every part (the legs as if welded at the stance);
+    "trunk" (default) only the parts that turn with the trunk. Legs in stance are held by the
+    ground and legs in swing by compliant PD loops, so the trunk turns with much less than
+    the composite inertia (about half in pitch and yaw); an MPC that assumes the composite value
+    over-corrects and oscillates at its own rate when its attitude weights are high.
+    """
+    if inertia_model not in INERTIA_MODELS:
+        raise ParameterError(f"unknown inertia model {inertia_model!r}; choose from {', '.join(INERTIA_MODELS)}")
     parts = list(_parts(params))
     m = sum(p[0] for p in parts)
     c = sum(p[0] * p[1] for p in parts) / m
     inertia = np.zeros((3, 3))
-    for mi, pi, ii in parts:
+    for mi, pi, ii, fixed in parts:
+        if inertia_model == "trunk" and not fixed:
+            continue
         d = pi - c
         inertia += ii + mi * (d @ d * np.eye(3) - np.outer(d, d))
     return RigidBody(mass_kg=float(m), com_offset_m=c, inertia_kgm2=inertia)

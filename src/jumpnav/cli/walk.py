@@ -1,0 +1,164 @@
+"""``jumpnav walk``: walk the 3D Mini Cheetah in MuJoCo with the convex-MPC trot.
+
+    jumpnav walk --vx 0.5 --vy 0 --yaw-rate 0 --duration 10 [--payload KG] [--video FILE.gif] [--json]
+    jumpnav walk --random --duration 60 --seed S
+
+Reports velocity tracking (RMS over the steady part, after the first second), falls, foot slips,
+simulated and wall time; plots commanded against measured velocities (``--plot``, PNG).
+Exit code 0 when the robot did not fall, 1 when it fell, 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from jumpnav.cli.common import add_json_arg, add_payload_arg, emit_json, finite_float, finite_pos, info, robot_params
+from jumpnav.errors import ParameterError
+
+MAX_DURATION_S = 600.0
+STEADY_AFTER_S = 1.0
+VIDEO_FPS = 25
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("walk", help="walk in MuJoCo with the convex-MPC trot and report velocity tracking")
+    p.add_argument("--vx", type=finite_float, default=0.5, help="forward velocity command [m/s] (default 0.5)")
+    p.add_argument("--vy", type=finite_float, default=0.0, help="lateral velocity command [m/s] (default 0)")
+    p.add_argument("--yaw-rate", type=finite_float, default=0.0, help="yaw rate command [rad/s] (default 0)")
+    p.add_argument("--duration", type=finite_pos, default=10.0, help=f"walking time [s] (default 10, at most {MAX_DURATION_S:g})")
+    p.add_argument("--random", action="store_true",
+                   help="random commands changing every 2 s within |vx| <= 0.8, |vy| <= 0.3 m/s, |yaw rate| <= 1.5 rad/s")
+    p.add_argument("--seed", type=int, default=0, help="seed of --random (default 0)")
+    p.add_argument("--lying", action="store_true", help="start lying on the floor and stand up first")
+    add_payload_arg(p)
+    p.add_argument("--plot", type=Path, default=Path("walk_velocities.png"),
+                   help="PNG of commanded vs measured velocities (default walk_velocities.png)")
+    p.add_argument("--no-plot", action="store_true", help="do not write the plot")
+    p.add_argument("--video", type=Path, default=None, metavar="FILE.gif", help="write a GIF of the run (EGL renderer)")
+    add_json_arg(p)
+    p.set_defaults(func=_walk)
+
+
+def _walk(args) -> int:
+    from jumpnav.control.walk_sim import constant_command, random_commands, simulate_walk
+    from jumpnav.control.walking import CommandLimits, VelocityCommand
+
+    if args.duration > MAX_DURATION_S:
+        raise ParameterError(f"--duration {args.duration:g} s is longer than the {MAX_DURATION_S:g} s allowed")
+    if args.video is not None and args.video.suffix.lower() != ".gif":
+        raise ParameterError(f"--video must be a .gif file (no video encoder installed), got {str(args.video)!r}")
+    if args.plot is not None and not args.no_plot and args.plot.suffix.lower() != ".png":
+        raise ParameterError(f"--plot must be a .png file, got {str(args.plot)!r}")
+    if args.random and (args.vx != 0.5 or args.vy != 0.0 or args.yaw_rate != 0.0):
+        raise ParameterError("--random draws its own commands; do not combine it with --vx/--vy/--yaw-rate")
+    params = robot_params(args)
+    if args.random:
+        command = random_commands(args.seed, duration_s=args.duration)
+        cmd_desc = f"random commands, seed {args.seed}"
+    else:
+        cmd, msgs = CommandLimits().clip(VelocityCommand(args.vx, args.vy, args.yaw_rate))
+        for m in msgs:
+            info(f"jumpnav: warning: {m}")
+        command = constant_command(cmd)
+        cmd_desc = f"vx {cmd.vx:g} m/s, vy {cmd.vy:g} m/s, yaw rate {cmd.yaw_rate:g} rad/s"
+
+    frames, frame_cb, renderer = [], None, None
+    if args.video is not None:
+        from jumpnav.sim.render import OffscreenRenderer
+        state = {"next": 0.0, "renderer": None}
+
+        def frame_cb(model, data, t):
+            if state["renderer"] is None:
+                state["renderer"] = OffscreenRenderer(model)
+            if t >= state["next"]:
+                frames.append(state["renderer"].render(data))
+                state["next"] += 1.0 / VIDEO_FPS
+
+    if not args.json:
+        info(f"walking {args.duration:g} s ({cmd_desc}), payload {params.payload.mass_kg:g} kg ...")
+    wall0 = time.perf_counter()
+    log = simulate_walk(params, command, args.duration, start="lying" if args.lying else "stand",
+                        stand_first_s=0.5, frame_cb=frame_cb)
+    wall = time.perf_counter() - wall0
+    if log.t.size and log.t[-1] >= STEADY_AFTER_S:
+        err = log.rms_errors(STEADY_AFTER_S)
+    else:
+        err = {"vx_rms_error": math.nan, "vy_rms_error": math.nan, "yaw_rate_rms_error": math.nan}
+    result = {
+        **{k: _num(v) for k, v in err.items()},
+        "falls": int(log.fall is not None),
+        "foot_slips": int(log.foot_slips),
+        "sim_time_s": round(log.sim_time_s, 4),
+        "wall_time_s": round(wall, 3),
+        "fall_reason": log.fall,
+        "fall_time_s": log.fall_time_s,
+        "real_time_factor": round(log.sim_time_s / wall, 2) if wall > 0 else None,
+        "mpc_solves": len(log.solve_times_s),
+        "mpc_solve_median_ms": _num(1e3 * float(np.median(log.solve_times_s))) if log.solve_times_s else None,
+        "mpc_build_median_ms": _num(1e3 * float(np.median(log.build_times_s))) if log.build_times_s else None,
+        "mpc_failures": log.solve_failures,
+        "payload_kg": params.payload.mass_kg,
+        "command": cmd_desc,
+    }
+    if not args.no_plot and args.plot is not None and log.t.size:
+        _plot(log, args.plot, cmd_desc, result)
+        result["plot"] = str(args.plot)
+    if args.video is not None and frames:
+        import imageio.v2 as iio
+        args.video.parent.mkdir(parents=True, exist_ok=True)
+        iio.mimsave(args.video, frames, duration=1.0 / VIDEO_FPS, loop=0)
+        result["video"] = str(args.video)
+    if args.json:
+        emit_json(result)
+    else:
+        print(f"vx RMS error {result['vx_rms_error']} m/s, vy {result['vy_rms_error']} m/s, "
+              f"yaw rate {result['yaw_rate_rms_error']} rad/s (after {STEADY_AFTER_S:g} s)")
+        print(f"falls {result['falls']}" + (f" ({log.fall} at {log.fall_time_s:.2f} s)" if log.fall else "")
+              + f", foot slips {result['foot_slips']}")
+        print(f"simulated {result['sim_time_s']:.2f} s in {wall:.2f} s wall ({result['real_time_factor']}x real time); "
+              f"MPC median solve {result['mpc_solve_median_ms']} ms, build {result['mpc_build_median_ms']} ms")
+        if "plot" in result:
+            print(f"plot: {result['plot']}")
+        if "video" in result:
+            print(f"video: {result['video']}")
+    return 0 if log.fall is None else 1
+
+
+def _num(v: float):
+    return None if v is None or not math.isfinite(v) else round(float(v), 5)
+
+
+def _plot(log, path: Path, title: str, result: dict) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    labels = (("vx [m/s]", "vx_rms_error"), ("vy [m/s]", "vy_rms_error"), ("yaw rate [rad/s]", "yaw_rate_rms_error"))
+    for i, (ax, (lab, key)) in enumerate(zip(axes, labels)):
+        ax.plot(log.t, log.measured[:, i], color="tab:blue", lw=0.8, alpha=0.8, label="measured (trunk)")
+        # a 0.3 s (one gait cycle) moving average shows the mean speed under the stride oscillation
+        k = 300
+        if log.t.size > k:
+            avg = np.convolve(log.measured[:, i], np.ones(k) / k, mode="valid")
+            ax.plot(log.t[k - 1:], avg, color="tab:green", lw=1.6, label="measured, 0.3 s mean")
+        ax.plot(log.t, log.cmd[:, i], color="black", lw=1.6, ls="--", label="commanded")
+        ax.set_ylabel(lab)
+        ax.axvspan(0, STEADY_AFTER_S, color="0.9", zorder=0)
+        r = result.get(key)
+        ax.text(0.99, 0.04, f"RMS error {r:.3f}" if r is not None else "", transform=ax.transAxes, ha="right",
+                fontsize=9)
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper left", fontsize=8, ncol=3)
+    axes[-1].set_xlabel("time since walking started [s] (grey: not counted)")
+    fall = f", FELL: {log.fall}" if log.fall else ""
+    fig.suptitle(f"Convex-MPC trot in MuJoCo: {title}, payload {result['payload_kg']:g} kg{fall}", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
