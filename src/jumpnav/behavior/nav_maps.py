@@ -153,3 +153,54 @@ def truth_maps(world, resolution_m: float = 0.1, min_room_m: float = 0.30) -> Na
                 top = max(top, hi)
             height[r, c] = top
     return NavMaps(height, clearance, resolution_m, (xmin, ymin))
+
+
+class SensorMapper:
+    """Maps from the simulated sensors (issue 6): the D435-like depth camera's clouds, put in
+    the map frame with the T265-like tracking camera's pose estimate, into the incremental voxel
+    grid; the terrain maps (height, clearance) are recomputed when :meth:`maps` is asked and new
+    clouds arrived. ``perfect``: no depth noise, no pose noise or drift."""
+
+    def __init__(self, model, world, perfect: bool = False, seed: int = 0, min_room_m: float = 0.30,
+                 max_jump_sill_m: float = 0.40):
+        from jumpnav.mapping.mapper import Mapper
+        from jumpnav.mapping.terrain import TerrainParams
+        from jumpnav.perception.depth_camera import DepthCamera, DepthCameraParams
+        from jumpnav.perception.tracking_camera import TrackingCamera, TrackingCameraParams
+
+        cam_params = DepthCameraParams(noise_coeff_per_m=0.0) if perfect else DepthCameraParams()
+        trk_params = TrackingCameraParams.perfect() if perfect else TrackingCameraParams()
+        self.model = model
+        self.camera = DepthCamera(model, cam_params, seed=seed)
+        self.tracking = TrackingCamera(model, trk_params, seed=seed + 1)
+        self.mapper = Mapper(world.bounds_m, terrain_params=TerrainParams(jumpable_height_m=max_jump_sill_m,
+                                                                        min_room_m=min_room_m))
+        self.mount = self.camera.mount_transform()
+        self.estimate = None
+        self._dirty = True
+        self._maps: NavMaps | None = None
+        self._version = 0
+
+    def update(self, data) -> bool:
+        """Take the pose estimate; integrate a depth frame when one is due. True on a new frame."""
+        self.estimate = self.tracking.measure(self.model, data)
+        frame = self.camera.maybe_capture(data)
+        if frame is None:
+            return False
+        self.mapper.integrate_camera(frame.points_cam, self.estimate.world_from_body(), self.mount,
+                                     label=f"t={data.time:.2f}s")
+        self._dirty = True
+        return True
+
+    def pose(self) -> np.ndarray:
+        e = self.estimate
+        return np.array([e.position_m[0], e.position_m[1], e.yaw_rad])
+
+    def maps(self) -> NavMaps:
+        if self._dirty or self._maps is None:
+            self._version += 1
+            m = from_terrain(self.mapper.maps())
+            m.version = self._version
+            self._maps = m
+            self._dirty = False
+        return self._maps

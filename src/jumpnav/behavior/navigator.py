@@ -31,7 +31,8 @@ import mujoco
 import numpy as np
 
 from jumpnav.behavior.jump_library import JumpEntry, JumpLibrary
-from jumpnav.behavior.nav_maps import LOW, TALL, ClassifyConfig, NavMaps, TruthMapper, classify, truth_maps
+from jumpnav.behavior.nav_maps import (LOW, TALL, ClassifyConfig, NavMaps, SensorMapper, TruthMapper, classify,
+                                       truth_maps)
 from jumpnav.behavior.obstacles import obstacle_ahead
 from jumpnav.behavior.state_machine import Mode, ObstacleAhead, Phase, StateMachine, StateMachineConfig
 from jumpnav.control.fall import fall_reason
@@ -60,7 +61,10 @@ class NavigatorConfig:
     unless the bans change [s]; goal_tolerance_m: reached within [m]; max_sim_time_s: give up
     after (None: 40 s + 4 s per metre of straight-line distance); no_path_patience_s: stop after
     this long without a path [s]; sensor_range_m: how far the map grows around the robot [m];
-    walking_only: never jump (every low obstacle is untraversable)."""
+    walking_only: never jump (every low obstacle is untraversable); sensing: "cameras" (the
+    simulated depth and tracking cameras feed the voxel map; the planners use the tracking
+    camera's pose) or "truth" (the world's geometry revealed within sensor_range_m, simulator
+    pose); perfect_sensing: cameras without noise or drift; seed: sensor noise seed."""
 
     plan_rate_hz: float = 20.0
     walking_rate_hz: float = 500.0
@@ -70,6 +74,9 @@ class NavigatorConfig:
     no_path_patience_s: float = 3.0
     sensor_range_m: float = 4.0
     walking_only: bool = False
+    sensing: str = "cameras"
+    perfect_sensing: bool = False
+    seed: int = 0
     global_planner: GlobalPlannerConfig = field(default_factory=GlobalPlannerConfig)
     local_planner: LocalPlannerConfig = field(default_factory=LocalPlannerConfig)
     state_machine: StateMachineConfig = field(default_factory=lambda: StateMachineConfig(goal_tolerance_m=0.2))
@@ -80,6 +87,8 @@ class NavigatorConfig:
             v = getattr(self, k)
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(f"NavigatorConfig.{k} must be finite and > 0, got {v}")
+        if self.sensing not in ("cameras", "truth"):
+            raise ParameterError(f"NavigatorConfig.sensing must be 'cameras' or 'truth', got {self.sensing!r}")
 
 
 @dataclass
@@ -158,10 +167,15 @@ class Navigator:
         self.gp = GlobalPlanner(self.cfg.global_planner)
         self.lp = LocalPlanner(self.cfg.local_planner)
         self.sm = StateMachine(self._select_jump, self.cfg.state_machine)
-        self.mapper = TruthMapper(truth_maps(world, self.cfg.global_planner.resolution_m), self.cfg.sensor_range_m)
+        if self.cfg.sensing == "cameras":
+            self.mapper = SensorMapper(self.model, world, perfect=self.cfg.perfect_sensing, seed=self.cfg.seed,
+                                       min_room_m=self.cfg.classify.min_room_m,
+                                       max_jump_sill_m=self.cfg.classify.max_jump_sill_m)
+        else:
+            self.mapper = TruthMapper(truth_maps(world, self.cfg.global_planner.resolution_m), self.cfg.sensor_range_m)
         self.limiter = TorqueLimiter(self.params)
         self.walking = WalkingController(self.params, self.model)
-        self.banned = np.zeros(self.mapper.full.shape, dtype=bool)
+        self.banned = np.zeros(self.mapper.maps().shape, dtype=bool)
         self._references: dict[str, object] = {}
         self.events: list[dict] = []
 
@@ -204,7 +218,6 @@ class Navigator:
         tau = None
         self.walking.reset(data, 0.0)
         res = self.gp.cfg.resolution_m
-        origin_pad = (world.bounds_m[0] - res, world.bounds_m[1] - res)
 
         path = np.zeros((0, 2))
         last_plan_t = -1e9
@@ -242,16 +255,24 @@ class Navigator:
             rpy = rpy_from_rotation(R)
             if k % plan_every == 0:
                 tp = time.perf_counter()
-                pose = np.array([pos[0], pos[1], rpy[2]])
-                v = data.qvel[idx.root_dof_adr:idx.root_dof_adr + 3]
-                wz = (R @ data.qvel[idx.root_dof_adr + 3:idx.root_dof_adr + 6])[2]
-                speed = float(np.linalg.norm(v[:2]))
                 in_jump = decision is not None and decision.mode == Mode.JUMP
-                changed = self.mapper.update(pose[:2]) if not in_jump else False
-                maps = self.mapper.maps()
+                if isinstance(self.mapper, SensorMapper):
+                    self.mapper.update(data)
+                    pose = self.mapper.pose()
+                    ve = self.mapper.estimate
+                    v, wz = np.array(ve.velocity_m_s), ve.yaw_rate_rad_s
+                else:
+                    pose = np.array([pos[0], pos[1], rpy[2]])
+                    v = data.qvel[idx.root_dof_adr:idx.root_dof_adr + 3]
+                    wz = (R @ data.qvel[idx.root_dof_adr + 3:idx.root_dof_adr + 6])[2]
+                    if not in_jump:
+                        self.mapper.update(pose[:2])
+                speed = float(np.linalg.norm(v[:2]))
                 if not in_jump and (t - last_plan_t >= cfg.replan_period_s or int(self.banned.sum()) != last_banned
-                                    or not len(path)):
+                                    or not len(path) or maps is None):
+                    maps = self.mapper.maps()
                     classes, occ, jump_cells = self._occupancy(maps)
+                    origin_pad = (maps.origin_m[0] - res, maps.origin_m[1] - res)
                     gpath = self.gp.plan(occ, jump_cells, origin_pad, pose[:2], goal)
                     last_plan_t, last_banned = t, int(self.banned.sum())
                     if gpath.found:
@@ -400,8 +421,11 @@ class Navigator:
             "reason": reason,
             "payload_kg": self.params.payload.mass_kg if self.params.payload.present else 0.0,
             "walking_only": cfg.walking_only,
-            "sensing": f"world geometry revealed within {cfg.sensor_range_m:g} m (no simulated cameras)",
-            "pose_source": "simulator state",
+            "sensing": ("simulated depth + tracking cameras -> voxel map" + (" (no noise, no drift)"
+                        if cfg.perfect_sensing else "")) if cfg.sensing == "cameras"
+            else f"world geometry revealed within {cfg.sensor_range_m:g} m",
+            "pose_source": "tracking camera (planning); simulator state (walking / jump control)"
+            if cfg.sensing == "cameras" else "simulator state",
             "planning_tick_ms_median": round(1e3 * float(np.median(plan_times)), 3) if plan_times else None,
             "local_planner_solve_ms_median": round(1e3 * float(np.median(lp_times)), 3) if lp_times else None,
             "mpc_solve_ms_median": round(1e3 * float(np.median(self.walking.solve_times_s)), 3)
