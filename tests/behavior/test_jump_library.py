@@ -34,7 +34,7 @@ class Fake:
 def test_request_is_padded_and_rounded(tmp_path):
     lib = JumpLibrary(tmp_path, 2.25)
     r = lib.request_for(0.131, 0.05, 0.604)
-    assert r.sill_m == pytest.approx(0.16) and r.head_m == pytest.approx(0.57) and r.depth_m == pytest.approx(0.05)
+    assert r.sill_m == pytest.approx(0.15) and r.head_m == pytest.approx(0.57) and r.depth_m == pytest.approx(0.05)
     assert lib.request_for(0.13, 0.01, float("inf")).head_m == pytest.approx(1.2)
 
 
@@ -42,7 +42,7 @@ def test_optimize_verify_cache_and_reuse(tmp_path):
     f = Fake()
     lib = JumpLibrary(tmp_path, 2.25, f.optimize, f.verify)
     e = lib.select(0.13, 0.05, 0.60)
-    assert e is not None and e.verified and e.sill_m == pytest.approx(0.15)
+    assert e is not None and e.verified and e.sill_m == pytest.approx(0.14)
     assert [c[0] for c in f.calls] == ["opt", "verify"]
     # a lower window reuses it, from a fresh library reading the disk cache
     f2 = Fake()

@@ -91,7 +91,7 @@ class JumpLibraryConfig:
     overhead [m]; round_m: requests are rounded outward to this step [m], so neighbouring
     measurements share a jump; min_depth_m: the smallest bar depth optimized for [m]."""
 
-    sill_margin_m: float = 0.02
+    sill_margin_m: float = 0.01
     head_margin_m: float = 0.03
     round_m: float = 0.01
     min_depth_m: float = 0.05

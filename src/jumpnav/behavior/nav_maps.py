@@ -10,7 +10,9 @@ lower-left corner of cell (0, 0). It comes from the sensing and mapping pipeline
 
 :func:`classify` turns heights into the planner's cell classes: FREE (walkable: lower than
 ``step_m``), LOW (a low obstacle with room above: a candidate for a jump) and TALL (neither walked
-nor jumped). Unknown cells are FREE for the planner (it replans as the map grows).
+nor jumped). A low cell with nothing seen above it that touches a tall cell is TALL (the side of
+a tall obstacle whose top the camera has not seen yet). Unknown cells are FREE for the planner
+(it replans as the map grows).
 """
 
 from __future__ import annotations
@@ -19,6 +21,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from scipy import ndimage
 
 from jumpnav.errors import ParameterError
 
@@ -87,9 +91,20 @@ def classify(maps: NavMaps, cfg: ClassifyConfig = ClassifyConfig(), banned: np.n
     low = obstacle & (h <= cfg.max_jump_sill_m) & (clr - h >= cfg.min_room_m)
     out[obstacle] = TALL
     out[low] = LOW
+    # a low cell with nothing seen above it, touching a tall one, is taken as the part of that
+    # obstacle the camera has not seen the top of yet (a box's side seen from below its top);
+    # a window's sill keeps its overhead bar (finite clearance) and stays low
+    open_above = ~np.isfinite(clr)
+    touching = ndimage.binary_dilation(out == TALL, structure=np.ones((3, 3), bool))
+    out[(out == LOW) & open_above & touching] = TALL
     if banned is not None:
         out[banned & (out == LOW)] = TALL
     return out
+
+
+def window_cells(maps: NavMaps, classes: np.ndarray) -> np.ndarray:
+    """Low cells with an overhead surface seen above them (a window's sill)."""
+    return (classes == LOW) & np.isfinite(maps.clearance)
 
 
 @dataclass

@@ -31,12 +31,12 @@ import mujoco
 import numpy as np
 
 from jumpnav.behavior.jump_library import JumpEntry, JumpLibrary
-from jumpnav.behavior.nav_maps import (LOW, TALL, ClassifyConfig, NavMaps, SensorMapper, TruthMapper, classify,
-                                       truth_maps)
+from jumpnav.behavior.nav_maps import (TALL, ClassifyConfig, NavMaps, SensorMapper, TruthMapper, classify, truth_maps,
+                                       window_cells)
 from jumpnav.behavior.obstacles import obstacle_ahead
 from jumpnav.behavior.state_machine import Mode, ObstacleAhead, Phase, StateMachine, StateMachineConfig
 from jumpnav.control.fall import fall_reason
-from jumpnav.control.jump_controller import JumpController
+from jumpnav.control.jump_controller import STAGES, JumpController
 from jumpnav.control.jump_gains import JumpGains
 from jumpnav.control.jump_reference import load_reference
 from jumpnav.control.walking import VelocityCommand, WalkingController, rpy_from_rotation
@@ -46,10 +46,12 @@ from jumpnav.planning.local_planner import LocalPlanner, LocalPlannerConfig
 from jumpnav.robot.params import RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex
+from jumpnav.sim.jump_sim import JumpLog
 from jumpnav.world import World, build_world_model, obstacle_geom_ids, world_params
 
 CONTROL_DT_S = 0.001  # control step [s] (1 kHz)
 LOG_DT_S = 0.01  # log.npz sample period [s]
+JUMP_LOG_FIELDS = ("t_s", "stage", "q", "qd", "q_des", "qd_des", "tau_ff", "tau_cmd", "tau", "base", "roll_pitch_deg")
 
 
 @dataclass(frozen=True)
@@ -109,11 +111,15 @@ class Snapshot:
 
 @dataclass
 class NavResult:
+    """summary (the summary.json object), log (the log.npz arrays), snapshots (Fig. 5), events,
+    jump_logs (one :class:`jumpnav.sim.jump_sim.JumpLog` per jump, for Fig. 6)."""
+
     summary: dict
     log: dict
     snapshots: list
     events: list
     world: World
+    jump_logs: list = field(default_factory=list)
 
 
 def geom_masks(model: mujoco.MjModel, idx: RobotIndex, obstacle_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -201,7 +207,8 @@ class Navigator:
         occupied = classes == TALL
         # the world's edge: a ring outside the bounds is occupied (the grid covers the bounds)
         occ = np.pad(occupied, 1, constant_values=True)
-        jump = np.pad(classes == LOW, 1, constant_values=False)
+        # the inflation is relaxed only next to window sills (low cells with a bar seen above)
+        jump = np.pad(window_cells(maps, classes), 1, constant_values=False)
         return classes, occ, jump
 
     def run(self) -> NavResult:
@@ -227,6 +234,7 @@ class Navigator:
         cmd = VelocityCommand()
         decision = None
         jc: JumpController | None = None
+        jump_logs: list[dict] = []
         jump_started_t = None
         jumps, falls = 0, 0
         contacts, contact_pairs = 0, set()
@@ -312,6 +320,9 @@ class Navigator:
                         entry = decision.jump
                         jc = JumpController(self.params, self._reference(entry), JumpGains())
                         jc.start(t, data)
+                        jlog = {k: [] for k in JUMP_LOG_FIELDS}
+                        jlog["ref_t_s"] = t + jc.jump_start_s
+                        jump_logs.append(jlog)
                         jump_started_t = t
                         jumps += 1
                         flight_seen = False
@@ -365,6 +376,20 @@ class Navigator:
             # control
             if decision is not None and decision.mode == Mode.JUMP and jc is not None:
                 tau = jc.compute(data, t)
+                q_des, qd_des, ff, _kp, _kd = jc.desired(t)
+                jl = jump_logs[-1]
+                applied = self.limiter.clamp(tau, data.qvel[idx.dof_adr])
+                jl["t_s"].append(t)
+                jl["stage"].append(STAGES.index(jc.phase))
+                jl["q"].append(data.qpos[idx.qpos_adr].copy())
+                jl["qd"].append(data.qvel[idx.dof_adr].copy())
+                jl["q_des"].append(q_des.copy())
+                jl["qd_des"].append(qd_des.copy())
+                jl["tau_ff"].append(ff.copy())
+                jl["tau_cmd"].append(np.array(tau))
+                jl["tau"].append(applied)
+                jl["base"].append([pos[0], pos[2], rpy[1]])
+                jl["roll_pitch_deg"].append(np.degrees(rpy[:2]))
                 if not flight_seen and jc.phase == "flight":
                     flight_seen = True
                     pose_now = np.array([pos[0], pos[1], rpy[2]])
@@ -436,7 +461,9 @@ class Navigator:
                   "base_rpy": np.array(log["base_rpy"]).reshape(-1, 3), "mode": np.array(log["mode"], dtype=np.int8),
                   "waypoint": np.array(log["waypoint"]).reshape(-1, 2), "cmd": np.array(log["cmd"]).reshape(-1, 3),
                   "base_vel": np.array(log["base_vel"]).reshape(-1, 3)}
-        return NavResult(summary, arrays, snapshots, self.events, world)
+        jlogs = [JumpLog(ref_t_s=float(j["ref_t_s"]), **{k: np.array(j[k]) for k in JUMP_LOG_FIELDS})
+                 for j in jump_logs if len(j["t_s"])]
+        return NavResult(summary, arrays, snapshots, self.events, world, jlogs)
 
     @staticmethod
     def _body_rates(R, v_world, wz, yaw):

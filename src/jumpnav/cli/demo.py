@@ -1,34 +1,63 @@
-"""``jumpnav demo``: the deepest pipeline that exists so far.
+"""``jumpnav demo``: the paper's experiment (§VII) end to end.
 
-Now: build the model from the parameter file, print its summary, and stand it in MuJoCo.
+A room with tall obstacles to walk around and a wall whose only opening is a window with a
+0.13 m sill (``worlds/paper-room.yaml``); the robot carries the 2.25 kg sensor payload, senses
+with its simulated cameras, plans, walks, jumps through the window on a verified optimized jump
+and walks on to the goal, all in one MuJoCo simulation. The report folder holds summary.json,
+log.npz, the Fig. 5-like snapshots, the top view, the jump's Fig. 6 and the video when a
+renderer is available.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 from pathlib import Path
 
-from jumpnav.cli.common import add_payload_arg, robot_params
-from jumpnav.robot.summary import format_summary, robot_summary
-from jumpnav.sim.stand import simulate_stand
+from jumpnav.cli.common import add_payload_arg, info, robot_params
+from jumpnav.errors import ParameterError
+
+PAPER_ROOM = "paper-room.yaml"
+
+
+def find_world(name: str) -> Path:
+    """``worlds/<name>`` of the source tree (or the current directory's ``worlds/``)."""
+    here = Path(__file__).resolve()
+    for base in [Path.cwd()] + list(here.parents):
+        p = base / "worlds" / name
+        if p.is_file():
+            return p
+    raise ParameterError(f"world file worlds/{name} not found (looked upwards from {here} and in {Path.cwd()})")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("demo", help="run the main demonstration and write a report folder")
+    p = sub.add_parser("demo", help="run the paper's experiment (walk, jump through a window, reach the goal)")
     add_payload_arg(p, default=2.25)
     p.add_argument("--out", type=Path, default=Path("demo-report"), help="report folder (default demo-report)")
+    p.add_argument("--world", type=Path, help=f"world file (default worlds/{PAPER_ROOM})")
+    p.add_argument("--perfect-sensing", action="store_true", help="cameras without noise or drift")
+    p.add_argument("--video", action="store_true", help="also render demo.mp4 / demo.gif when a renderer exists")
+    p.add_argument("--jump-cache", type=Path, metavar="DIR", help="folder of verified jumps")
     p.set_defaults(func=_demo)
 
 
 def _demo(args) -> int:
-    params = robot_params(args)
-    summary = robot_summary(params)
-    print(format_summary(summary))
-    res = simulate_stand(params, duration_s=2.0)
-    print(f"MuJoCo stand, 2 s at 1 kHz: height {res.final_height_m:.3f} m, max tilt "
-          f"{res.max_tilt_deg:.2f} deg, max torque {res.max_torque_nm:.1f} N m, warnings {res.warnings}")
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "model_summary.json").write_text(json.dumps(summary, indent=2))
+    from jumpnav.cli.navigate import check_world, run_world
+    from jumpnav.world import load_world, world_params
+
+    params = robot_params(argparse.Namespace(params=args.params, payload=0.0))
+    world = load_world(args.world or find_world(PAPER_ROOM))
+    world = dataclasses.replace(world, payload_kg=float(args.payload))
+    check_world(world, world_params(world, params))
+    video = None
+    if args.video:
+        video = args.out / "demo.gif"
+    summary = run_world(world, params, args.out, video=video, perfect_sensing=args.perfect_sensing,
+                        cache=args.jump_cache)
+    (args.out / "summary.json").write_text(json.dumps(summary, indent=2))
+    ok = summary["reached_goal"] and summary["jumps"] >= 1 and summary["collisions"] == 0 and summary["falls"] == 0
+    info(f"{world.name} with {args.payload:g} kg: {'reached the goal' if summary['reached_goal'] else 'did NOT reach the goal'}"
+         f" ({summary['reason']}), {summary['jumps']} jump(s), {summary['collisions']} collisions, {summary['falls']} falls")
     print(f"report: {args.out.resolve()}")
-    return 0 if res.warnings == 0 else 1
+    return 0 if ok else 1

@@ -68,7 +68,7 @@ def make_library(params, payload_kg: float, cache: Path | None, progress):
 
 
 def run_world(world, params, out: Path, *, walking_only=False, max_time=None, cache=None, video=None,
-              progress=info, perfect_sensing=True, library=None) -> dict:
+              progress=info, perfect_sensing=False, library=None, sensing="cameras", seed=0) -> dict:
     """Run one world and write its report into ``out``; returns the summary."""
     from jumpnav.behavior.navigator import Navigator, NavigatorConfig
     from jumpnav.viz.navigation import snapshots_figure, topview_figure
@@ -89,18 +89,25 @@ def run_world(world, params, out: Path, *, walking_only=False, max_time=None, ca
             _n[0] += 1
             if _n[0] % every == 0:
                 recorder.capture(model, data)
-    cfg = NavigatorConfig(walking_only=walking_only, max_sim_time_s=max_time)
+    cfg = NavigatorConfig(walking_only=walking_only, max_sim_time_s=max_time, sensing=sensing,
+                          perfect_sensing=perfect_sensing, seed=seed)
     nav = Navigator(world, params, library, cfg, progress=progress, frame_cb=frame_cb)
     progress(f"navigating {world.name}: start {list(world.start)}, goal {list(world.goal_m)}, payload "
              f"{world.payload_kg:g} kg{' (walking only)' if walking_only else ''}")
     result = nav.run()
     summary = result.summary
     summary["perfect_sensing"] = bool(perfect_sensing)
+    summary["events"] = len(result.events)
     out.mkdir(parents=True, exist_ok=True)
     np.savez(out / "log.npz", **result.log)
     (out / "events.json").write_text(json.dumps(result.events, indent=1))
     snapshots_figure(result.snapshots, world, out / "snapshots.png")
     topview_figure(world, result.log, summary, result.events, out / "topview.png")
+    if result.jump_logs:
+        from jumpnav.viz.jump_tracking import plot_jump_tracking
+        for i, jl in enumerate(result.jump_logs):
+            plot_jump_tracking(jl, out / f"jump{i + 1}_fig6.png",
+                               title=f"{world.name}: jump {i + 1} in the navigation run, measured (solid) vs desired")
     if recorder is not None:
         from jumpnav.robot.mjcf import to_xml
         from jumpnav.sim.jump_video import VideoUnavailable
