@@ -47,7 +47,9 @@ from jumpnav.robot.params import RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex
 from jumpnav.sim.jump_sim import JumpLog
-from jumpnav.world import World, build_world_model, obstacle_geom_ids, world_params
+from jumpnav.robot.mjcf import load
+from jumpnav.sim.jump_scene import CONTACT_TIMECONST_S
+from jumpnav.world import World, obstacle_geom_ids, world_params, world_scene_mjcf
 
 CONTROL_DT_S = 0.001  # control step [s] (1 kHz)
 LOG_DT_S = 0.01  # log.npz sample period [s]
@@ -122,6 +124,14 @@ class NavResult:
     jump_logs: list = field(default_factory=list)
 
 
+def navigation_model(world: World, params: RobotParams) -> mujoco.MjModel:
+    """The world's MuJoCo scene with the contact model the jumps are verified with (the jump
+    scene's solref time constant), so that a verified jump meets the same floor here."""
+    root = world_scene_mjcf(world, world_params(world, params))
+    root.find("default/geom").set("solref", f"{CONTACT_TIMECONST_S:g} 1")
+    return load(root)
+
+
 def geom_masks(model: mujoco.MjModel, idx: RobotIndex, obstacle_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     robot = np.zeros(model.ngeom, dtype=bool)
     robot[idx.robot_geoms] = True
@@ -144,7 +154,7 @@ def count_contacts(data: mujoco.MjData, robot: np.ndarray, obst: np.ndarray) -> 
 
 def start_contacts(world: World, params: RobotParams) -> int:
     """Robot-obstacle contacts of the robot standing at the world's start (0 when it is free)."""
-    model = build_world_model(world, params)
+    model = navigation_model(world, params)
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
     mujoco.mj_forward(model, data)
@@ -164,7 +174,7 @@ class Navigator:
         self.library = library
         self.progress = progress or (lambda m: None)
         self.frame_cb = frame_cb
-        self.model = build_world_model(world, params)
+        self.model = navigation_model(world, params)
         self.data = mujoco.MjData(self.model)
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("home").id)
         mujoco.mj_forward(self.model, self.data)
