@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from jumpnav.behavior.jump_library import JumpLibrary, JumpRequest
+from jumpnav.behavior.jump_library import JumpLibrary, JumpLibraryConfig, JumpRequest
 from jumpnav.errors import SolveError
 
 GEO = {"bar_near_x_m": 0.40, "bar_far_x_m": 0.45, "landing_x_m": 0.9}
@@ -32,9 +32,9 @@ class Fake:
 
 
 def test_request_is_padded_and_rounded(tmp_path):
-    lib = JumpLibrary(tmp_path, 2.25)
+    lib = JumpLibrary(tmp_path, 2.25, cfg=JumpLibraryConfig(sill_margin_m=0.02, head_margin_m=0.03))
     r = lib.request_for(0.131, 0.05, 0.604)
-    assert r.sill_m == pytest.approx(0.15) and r.head_m == pytest.approx(0.57) and r.depth_m == pytest.approx(0.05)
+    assert r.sill_m == pytest.approx(0.16) and r.head_m == pytest.approx(0.57) and r.depth_m == pytest.approx(0.05)
     assert lib.request_for(0.13, 0.01, float("inf")).head_m == pytest.approx(1.2)
 
 
@@ -42,7 +42,7 @@ def test_optimize_verify_cache_and_reuse(tmp_path):
     f = Fake()
     lib = JumpLibrary(tmp_path, 2.25, f.optimize, f.verify)
     e = lib.select(0.13, 0.05, 0.60)
-    assert e is not None and e.verified and e.sill_m == pytest.approx(0.14)
+    assert e is not None and e.verified and e.sill_m == pytest.approx(0.13)
     assert [c[0] for c in f.calls] == ["opt", "verify"]
     # a lower window reuses it, from a fresh library reading the disk cache
     f2 = Fake()
@@ -79,3 +79,19 @@ def test_head_below_sill_is_none(tmp_path):
     assert lib.select(0.13, 0.05, 0.12) is None
     assert lib.select(0.13, 0.05, 0.20) is None  # no room for the robot above the sill
     assert f.calls == []
+
+
+def test_verification_failure_tries_higher_sills_then_gives_up(tmp_path):
+    class FirstFails(Fake):
+        def verify(self, out, payload):
+            self.calls.append(("verify", out))
+            return ("s0.150" in out.name, "window contact", {})
+
+    f = FirstFails(max_sill=0.30)
+    lib = JumpLibrary(tmp_path, 2.25, f.optimize, f.verify)
+    e = lib.select(0.13, 0.05, 0.60)
+    assert e is not None and e.sill_m == pytest.approx(0.15)   # 0.13 failed in MuJoCo, 0.15 passed
+    assert [c[0] for c in f.calls] == ["opt", "verify", "opt", "verify"]
+    # a failed verification rules out only that request, not harder ones
+    assert lib.ruled_out(JumpRequest(0.13, 0.60, 0.05, 2.25)) is not None
+    assert lib.ruled_out(JumpRequest(0.14, 0.60, 0.05, 2.25)) is None

@@ -74,9 +74,16 @@ class JumpEntry:
         return self.sill_m >= sill_m - 1e-9 and self.head_m <= head_m + 1e-9 and self.depth_m >= depth_m - 1e-9
 
     def harder_than_failed(self, req: JumpRequest) -> bool:
-        """A failed entry rules out ``req`` when req is at least as hard."""
-        return (not self.verified and req.sill_m >= self.sill_m - 1e-9 and req.head_m <= self.head_m + 1e-9
-                and req.depth_m >= self.depth_m - 1e-9 and abs(req.payload_kg - self.payload_kg) < 1e-6)
+        """An entry whose optimization failed (no feasible jump) rules out ``req`` when req is at
+        least as hard. A failed MuJoCo verification rules out only the same request: the jump
+        controller's success is not monotonic in the window's size."""
+        if self.verified or abs(req.payload_kg - self.payload_kg) >= 1e-6:
+            return False
+        if not self.reason.startswith("optimization failed"):
+            return (abs(req.sill_m - self.sill_m) < 1e-9 and abs(req.head_m - self.head_m) < 1e-9
+                    and abs(req.depth_m - self.depth_m) < 1e-9)
+        return (req.sill_m >= self.sill_m - 1e-9 and req.head_m <= self.head_m + 1e-9
+                and req.depth_m >= self.depth_m - 1e-9)
 
 
 # optimizer(request, out_dir) -> dict with bar_near_x_m, bar_far_x_m, landing_x_m (raises
@@ -88,16 +95,26 @@ Verifier = Callable[[Path, float], tuple[bool, str, dict]]
 @dataclass(frozen=True)
 class JumpLibraryConfig:
     """sill_margin_m: added to the measured sill [m]; head_margin_m: taken off the measured
-    overhead [m]; round_m: requests are rounded outward to this step [m], so neighbouring
-    measurements share a jump; min_depth_m: the smallest bar depth optimized for [m]."""
+    overhead [m] (default 0: the map's maximum height is already biased upwards by range noise,
+    and every verified jump keeps the optimizer's clearance d_min from both bars); round_m: requests are rounded outward to this step [m], so neighbouring
+    measurements share a jump; min_depth_m: the smallest bar depth optimized for [m];
+    sill_variants_m: when a jump fails its MuJoCo verification, jumps over a sill this much
+    higher (which clear the measured one too) are tried in turn [m]; min_opening_m: a window whose
+    opening (head - sill) is smaller has no jump [m] (the robot's body is ~0.25 m high)."""
 
-    sill_margin_m: float = 0.01
-    head_margin_m: float = 0.03
+    sill_margin_m: float = 0.0
+    head_margin_m: float = 0.0
     round_m: float = 0.01
     min_depth_m: float = 0.05
+    sill_variants_m: tuple = (0.0, 0.02, 0.04)
+    min_opening_m: float = 0.25
 
     def __post_init__(self):
         for k, v in asdict(self).items():
+            if k == "sill_variants_m":
+                if not v or any(not (math.isfinite(x) and x >= 0) for x in v):
+                    raise ParameterError(f"JumpLibraryConfig.sill_variants_m must be numbers >= 0, got {v}")
+                continue
             if not (math.isfinite(v) and v >= 0):
                 raise ParameterError(f"JumpLibraryConfig.{k} must be finite and >= 0, got {v}")
 
@@ -168,16 +185,28 @@ class JumpLibrary:
         if clearance_m is not None and math.isfinite(clearance_m) and clearance_m <= sill_m:
             return None
         req = self.request_for(sill_m, depth_m, clearance_m)
-        if req.head_m <= req.sill_m + 0.05:
+        if req.head_m - req.sill_m < self.cfg.min_opening_m:
             return None
         hit = self.lookup(req)
         if hit is not None:
             return hit
-        if self.ruled_out(req) is not None:
-            return None
         if self.optimizer is None or self.verifier is None:
             return None
-        return self._make(req)
+        for extra in self.cfg.sill_variants_m:
+            r = JumpRequest(round(req.sill_m + extra, 4), req.head_m, req.depth_m, req.payload_kg) if extra else req
+            if r.head_m - r.sill_m < self.cfg.min_opening_m:
+                break
+            failed = self.ruled_out(r)
+            if failed is not None:
+                if failed.reason.startswith("optimization failed"):
+                    return None  # higher sills are infeasible too
+                continue
+            entry = self._make(r)
+            if entry is not None:
+                return entry
+            if self.entries[-1].reason.startswith("optimization failed"):
+                return None
+        return None
 
     def _make(self, req: JumpRequest) -> JumpEntry | None:
         out = self.cache_dir / req.key()

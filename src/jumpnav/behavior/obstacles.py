@@ -8,8 +8,11 @@ component's cell centres:
 * the crossing direction ``normal``: perpendicular to the component's principal axis when it
   is elongated (a bar), else the path's direction; pointing along the path;
 * ``center_xy``: the centroid (the middle of the opening, on the bar);
-* ``depth_m``: the extent of the cell centres along the normal plus one cell, so that the
-  true bar lies inside the measured one wherever it lies in its cells;
+* ``depth_m``: the extent of the cell centres along the normal plus half a cell (a bar seen in
+  one column of cells measures 0.05 m at 0.1 m cells). Where the bar lies inside its cells is not
+  known to better than a cell: that uncertainty (at most half a cell less half the bar's depth) is
+  taken by the jump's own clearance margin (the optimizer's d_min and the clearance measured in
+  its MuJoCo verification), not by a deeper requested bar;
 * ``sill_m``: the highest cell; ``clearance_m``: the lowest overhead clearance.
 """
 
@@ -71,7 +74,7 @@ def measure_obstacle(cells: np.ndarray, maps: NavMaps, path_dir: np.ndarray, dis
     if normal @ d < 0:
         normal = -normal
     proj = (xy - center) @ normal
-    depth = float(proj.max() - proj.min() + maps.resolution_m)
+    depth = float(proj.max() - proj.min() + 0.5 * maps.resolution_m)
     center = center + normal * 0.5 * (proj.max() + proj.min())
     h = maps.height[cells[:, 0], cells[:, 1]]
     c = maps.clearance[cells[:, 0], cells[:, 1]]
