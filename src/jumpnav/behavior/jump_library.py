@@ -161,12 +161,13 @@ class JumpLibrary:
         """The padded, rounded window a jump is optimized for, from a measured one."""
         c = self.cfg
         step = c.round_m if c.round_m > 0 else 1e-3
-        sill = math.ceil((sill_m + c.sill_margin_m) / step - 1e-9) * step
+        # measurements are good to a millimetre at best: round to it before rounding outwards
+        sill = math.ceil(round(sill_m + c.sill_margin_m, 3) / step - 1e-6) * step
         if clearance_m is None or not math.isfinite(clearance_m):
             head = NO_OVERHEAD_HEAD_M
         else:
-            head = math.floor((clearance_m - c.head_margin_m) / step + 1e-9) * step
-        depth = max(c.min_depth_m, math.ceil(depth_m / step - 1e-9) * step)
+            head = math.floor(round(clearance_m - c.head_margin_m, 3) / step + 1e-6) * step
+        depth = max(c.min_depth_m, math.ceil(round(depth_m, 3) / step - 1e-6) * step)
         return JumpRequest(round(sill, 4), round(max(head, sill + 1e-3), 4), round(depth, 4), self.payload_kg)
 
     def lookup(self, req: JumpRequest) -> JumpEntry | None:

@@ -191,6 +191,7 @@ class SensorMapper:
         self.mapper = Mapper(world.bounds_m, terrain_params=TerrainParams(jumpable_height_m=max_jump_sill_m,
                                                                         min_room_m=min_room_m))
         self.mount = self.camera.mount_transform()
+        self.low_points = PointBuffer(z_range_m=(0.02, max_jump_sill_m + 0.05))
         self.estimate = None
         self._dirty = True
         self._maps: NavMaps | None = None
@@ -202,8 +203,11 @@ class SensorMapper:
         frame = self.camera.maybe_capture(data)
         if frame is None:
             return False
-        self.mapper.integrate_camera(frame.points_cam, self.estimate.world_from_body(), self.mount,
-                                     label=f"t={data.time:.2f}s")
+        wfb = self.estimate.world_from_body()
+        self.mapper.integrate_camera(frame.points_cam, wfb, self.mount, label=f"t={data.time:.2f}s")
+        T = wfb @ self.mount
+        pts = np.asarray(frame.points_cam, float).reshape(-1, 3)
+        self.low_points.add(pts @ T[:3, :3].T + T[:3, 3])
         self._dirty = True
         return True
 
@@ -219,3 +223,32 @@ class SensorMapper:
             self._maps = m
             self._dirty = False
         return self._maps
+
+
+class PointBuffer:
+    """The most recent world-frame points of low obstacles (``z_range_m``), at most ``capacity``;
+    they locate a bar inside its map cells (:func:`jumpnav.behavior.obstacles.refine_with_points`)."""
+
+    def __init__(self, z_range_m=(0.02, 0.45), capacity: int = 200_000):
+        self.z_range_m = z_range_m
+        self.capacity = int(capacity)
+        self.xyz = np.zeros((0, 3))
+
+    def add(self, pts: np.ndarray) -> None:
+        pts = pts[np.all(np.isfinite(pts), axis=1)]
+        pts = pts[(pts[:, 2] >= self.z_range_m[0]) & (pts[:, 2] <= self.z_range_m[1])]
+        if len(pts):
+            self.xyz = np.vstack([self.xyz, pts])[-self.capacity:]
+
+    def in_cells(self, maps: "NavMaps", cells: np.ndarray) -> np.ndarray:
+        """The points whose map cell is one of ``cells`` (K, 2)."""
+        if not len(self.xyz) or not len(cells):
+            return np.zeros((0, 3))
+        r = np.floor((self.xyz[:, 1] - maps.origin_m[1]) / maps.resolution_m).astype(int)
+        c = np.floor((self.xyz[:, 0] - maps.origin_m[0]) / maps.resolution_m).astype(int)
+        mask = np.zeros(maps.shape, dtype=bool)
+        mask[cells[:, 0], cells[:, 1]] = True
+        ok = (r >= 0) & (r < maps.shape[0]) & (c >= 0) & (c < maps.shape[1])
+        sel = np.zeros(len(self.xyz), dtype=bool)
+        sel[ok] = mask[r[ok], c[ok]]
+        return self.xyz[sel]

@@ -22,6 +22,7 @@ reads MjData itself). Maps come from a :class:`MapSource` (``update(data, t) -> 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -29,9 +30,10 @@ from typing import Callable
 
 import mujoco
 import numpy as np
+from scipy import ndimage
 
 from jumpnav.behavior.jump_library import JumpEntry, JumpLibrary
-from jumpnav.behavior.nav_maps import (TALL, ClassifyConfig, NavMaps, SensorMapper, TruthMapper, classify, truth_maps,
+from jumpnav.behavior.nav_maps import (LOW, TALL, ClassifyConfig, NavMaps, SensorMapper, TruthMapper, classify, truth_maps,
                                        window_cells)
 from jumpnav.behavior.obstacles import obstacle_ahead
 from jumpnav.behavior.state_machine import Mode, ObstacleAhead, Phase, StateMachine, StateMachineConfig
@@ -292,6 +294,16 @@ class Navigator:
                     classes, occ, jump_cells = self._occupancy(maps)
                     origin_pad = (maps.origin_m[0] - res, maps.origin_m[1] - res)
                     gpath = self.gp.plan(occ, jump_cells, origin_pad, pose[:2], goal)
+                    if not gpath.found and jump_cells.any():
+                        # a window's far side is often shadowed by its sill from a distance (no floor
+                        # seen behind it, so no room is assumed there): plan through the tall cells
+                        # right behind a sill until the robot has seen it from close by; the landing
+                        # zone is checked on the map before any jump
+                        frame = ndimage.binary_dilation(jump_cells, structure=np.ones((3, 3), bool))
+                        relaxed = occ & ~(frame & ~np.pad(self.banned, 1, constant_values=True))
+                        relaxed[0, :] = relaxed[-1, :] = True
+                        relaxed[:, 0] = relaxed[:, -1] = True
+                        gpath = self.gp.plan(relaxed, jump_cells, origin_pad, pose[:2], goal)
                     last_plan_t, last_banned = t, int(self.banned.sum())
                     if gpath.found:
                         path = gpath.xy
@@ -306,7 +318,8 @@ class Navigator:
                 wp = None
                 if len(path) and not in_jump:
                     wp, _ = waypoint_ahead(path, pose[:2], cfg.global_planner.lookahead_m)
-                    ob, ob_cells = obstacle_ahead(path, classes, maps, cfg.state_machine.detect_distance_m)
+                    ob, ob_cells = obstacle_ahead(path, classes, maps, cfg.state_machine.detect_distance_m,
+                                                  getattr(self.mapper, "low_points", None))
                 jump_finished = jc is not None and jc.done and speed < 0.1 and abs(wz) < 0.3
                 still = self.walking.standing_still() if self.walking.mode == "stand" else False
                 decision = self.sm.step(t, pose, speed if still or decision is None or decision.mode != Mode.STAND
@@ -326,6 +339,17 @@ class Navigator:
                                        f"{decision.jump.head_m:.2f} m, depth {decision.jump.depth_m:.2f} m")
                         self._snap(snapshots, snap_labels, "b_prepare", t, pose, classes, maps, path, local_plan,
                                    decision)
+                    if decision.phase == Phase.JUMP:
+                        maps = self.mapper.maps()
+                        classes, _, _ = self._occupancy(maps)
+                        blocked = landing_zone_blocked(decision.obstacle, decision.jump, classes, maps)
+                        if blocked:
+                            ob_cells = component_cells_near(classes, maps, decision.obstacle)
+                            self.banned[ob_cells[:, 0], ob_cells[:, 1]] = True
+                            self._event(t, f"jump called off: {blocked}; the obstacle is marked untraversable")
+                            self.sm.abort(t)
+                            path = np.zeros((0, 2))
+                            decision = dataclasses.replace(decision, mode=Mode.STAND, phase=Phase.POST_JUMP)
                     if decision.phase == Phase.JUMP:
                         entry = decision.jump
                         jc = JumpController(self.params, self._reference(entry), JumpGains())
@@ -487,6 +511,33 @@ class Navigator:
         snaps.append(Snapshot(label, float(t), np.array(pose, float), classes.copy(), maps, np.array(path),
                               np.array(local_plan), np.array(decision.waypoint_xy), float(decision.yaw_des),
                               int(decision.mode)))
+
+
+def landing_zone_blocked(ob: ObstacleAhead, jump: JumpEntry, classes: np.ndarray, maps: NavMaps) -> str:
+    """Why the jump's flight and landing zone on the map is not clear ("" when it is): any tall
+    cell from the bar's far face to 0.3 m past the landing point, within 0.15 m of the jump line."""
+    n = np.asarray(ob.normal, float) / np.linalg.norm(ob.normal)
+    lat = np.array([-n[1], n[0]])
+    bar_mid = 0.5 * (jump.bar_near_x_m + jump.bar_far_x_m)
+    start = np.asarray(ob.center_xy, float) - bar_mid * n
+    s0 = jump.bar_far_x_m + 0.5 * maps.resolution_m
+    s1 = max(jump.landing_x_m + 0.3, s0 + 0.1)
+    for s in np.arange(s0, s1, maps.resolution_m / 2):
+        for u in (-0.15, 0.0, 0.15):
+            x, y = start + s * n + u * lat
+            r, c = maps.cell_of(x, y)
+            if 0 <= r < classes.shape[0] and 0 <= c < classes.shape[1] and classes[r, c] == TALL:
+                return f"an obstacle at ({x:.2f}, {y:.2f}) in the landing zone"
+    return ""
+
+
+def component_cells_near(classes: np.ndarray, maps: NavMaps, ob: ObstacleAhead) -> np.ndarray:
+    """The low cells within 0.4 m of an obstacle's centre (to ban it)."""
+    cells = np.argwhere(classes == LOW)
+    if not len(cells):
+        return np.zeros((0, 2), dtype=int)
+    d = np.linalg.norm(maps.centers(cells) - np.asarray(ob.center_xy), axis=1)
+    return cells[d <= 0.4]
 
 
 def gpath_detour(path: np.ndarray, goal: np.ndarray) -> bool:

@@ -83,11 +83,37 @@ def measure_obstacle(cells: np.ndarray, maps: NavMaps, path_dir: np.ndarray, dis
                          clearance_m=float(c.min()) if len(c) else math.inf, distance_m=float(distance_m))
 
 
-def obstacle_ahead(path_xy: np.ndarray, classes: np.ndarray, maps: NavMaps, max_distance_m: float):
-    """(ObstacleAhead, its cells) of the next low obstacle on the path, or (None, None)."""
+def refine_with_points(ob: ObstacleAhead, points: np.ndarray, min_points: int = 30,
+                       quantile: float = 0.03) -> ObstacleAhead:
+    """The bar's depth and its middle along the normal from the sensed points in its cells
+    (the bar's top and near face, above half its height), between the ``quantile`` and
+    1 - ``quantile`` of their projections (range noise spreads them). Unchanged with too few points
+    or when the points would make it deeper than the cells say."""
+    if points is None or len(points) < min_points:
+        return ob
+    p = points[points[:, 2] >= 0.5 * ob.sill_m]
+    if len(p) < min_points:
+        return ob
+    proj = (p[:, :2] - ob.center_xy) @ ob.normal
+    lo, hi = np.quantile(proj, [quantile, 1.0 - quantile])
+    depth = float(hi - lo)
+    if depth >= ob.depth_m:
+        return ob
+    center = ob.center_xy + ob.normal * 0.5 * (lo + hi)
+    return ObstacleAhead(center_xy=center, normal=ob.normal, sill_m=ob.sill_m, depth_m=max(depth, 0.01),
+                         clearance_m=ob.clearance_m, distance_m=ob.distance_m)
+
+
+def obstacle_ahead(path_xy: np.ndarray, classes: np.ndarray, maps: NavMaps, max_distance_m: float,
+                   points=None):
+    """(ObstacleAhead, its cells) of the next low obstacle on the path, or (None, None).
+    ``points``: a :class:`jumpnav.behavior.nav_maps.PointBuffer` to locate the bar in its cells."""
     hit = first_low_on_path(path_xy, classes, maps, max_distance_m)
     if hit is None:
         return None, None
     cell, s, d = hit
     cells = component_cells(classes, cell)
-    return measure_obstacle(cells, maps, d, s), cells
+    ob = measure_obstacle(cells, maps, d, s)
+    if points is not None:
+        ob = refine_with_points(ob, points.in_cells(maps, cells))
+    return ob, cells

@@ -143,6 +143,11 @@ class StateMachine:
         bar_mid = 0.5 * (jump.bar_near_x_m + jump.bar_far_x_m)
         return np.asarray(obstacle.center_xy, float) - bar_mid * n, math.atan2(n[1], n[0])
 
+    def abort(self, t: float) -> str:
+        """Call off a prepared jump (e.g. its landing zone is not clear): stand, then walk on."""
+        self.m.jump, self.m.obstacle = None, None
+        return self._go(Phase.POST_JUMP, t)
+
     def step(self, t: float, pose, speed_mps: float, waypoint_xy, goal_xy,
              obstacle: ObstacleAhead | None, jump_finished: bool = False) -> Decision:
         """One tick. pose = (x, y, yaw); speed_mps planar speed; waypoint_xy from the global

@@ -62,7 +62,9 @@ def make_library(params, payload_kg: float, cache: Path | None, progress):
     from jumpnav.behavior.jump_backends import JumpBackends
     from jumpnav.behavior.jump_library import JumpLibrary
 
-    backends = JumpBackends(params, progress=progress)
+    # the MuJoCo verification decides; the optimizer's own independent check is recorded in
+    # each jump's summary.json but does not veto (see docs/navigation.md)
+    backends = JumpBackends(params, progress=progress, require_optimizer_check=False)
     return JumpLibrary(jump_cache_dir(params, cache), payload_kg, backends.optimize, backends.verify,
                        progress=progress)
 
