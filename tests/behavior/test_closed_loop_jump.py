@@ -12,12 +12,15 @@ from jumpnav.behavior.navigator import Navigator, NavigatorConfig
 from jumpnav.robot.params import load_params
 from jumpnav.world import world_from_dict, world_params
 
+# the paper's window (0.13 m sill, 0.60 m head, 0.05 m bars) and payload (2.25 kg)
+WALL_X = 2.0
 WALL_WINDOW = {
     "name": "wall-window", "bounds": [0.0, 0.0, 4.2, 2.4], "start": [0.6, 1.2, 0.0], "goal": [3.5, 1.2],
+    "payload_kg": 2.25,
     "obstacles": [
-        {"window": {"center": [2.05, 1.2], "yaw": 0.0, "width": 0.70, "sill": 0.10, "head": 0.65, "depth": 0.05}},
-        {"box": {"center": [2.05, 0.3], "size": [0.05, 1.0, 1.0]}},
-        {"box": {"center": [2.05, 2.1], "size": [0.05, 1.0, 1.0]}},
+        {"window": {"center": [WALL_X, 1.2], "yaw": 0.0, "width": 0.70, "sill": 0.13, "head": 0.60, "depth": 0.05}},
+        {"box": {"center": [WALL_X, 0.3], "size": [0.05, 1.0, 1.0]}},
+        {"box": {"center": [WALL_X, 2.1], "size": [0.05, 1.0, 1.0]}},
     ]}
 
 
@@ -26,7 +29,7 @@ def test_wall_with_window_one_jump_no_collision(tmp_path):
     world = world_from_dict(WALL_WINDOW)
     params = load_params()
     backends = JumpBackends(world_params(world, params), require_optimizer_check=False)
-    library = JumpLibrary(tmp_path / "jumps", 0.0, backends.optimize, backends.verify)
+    library = JumpLibrary(tmp_path / "jumps", world.payload_kg, backends.optimize, backends.verify)
     cfg = NavigatorConfig(perfect_sensing=True, max_sim_time_s=40.0)
     r = Navigator(world, params, library, cfg).run()
     s = r.summary
@@ -36,7 +39,7 @@ def test_wall_with_window_one_jump_no_collision(tmp_path):
     assert any(e.verified for e in library.entries)
     # the robot crossed the wall's plane only in jump mode
     x, mode = r.log["base_pos"][:, 0], r.log["mode"]
-    crossing = np.flatnonzero((x[:-1] < 2.05) & (x[1:] >= 2.05))
+    crossing = np.flatnonzero((x[:-1] < WALL_X) & (x[1:] >= WALL_X))
     assert len(crossing) == 1 and mode[crossing[0]] == 2
     # mode changes pass through standing: walk (1) and jump (2) are never adjacent
     changes = mode[1:] != mode[:-1]
