@@ -13,9 +13,9 @@ from jumpnav.robot.params import load_params
 from jumpnav.world import world_from_dict, world_params
 
 # the paper's window (0.13 m sill, 0.60 m head, 0.05 m bars) and payload (2.25 kg)
-WALL_X = 2.0
+WALL_X = 2.8
 WALL_WINDOW = {
-    "name": "wall-window", "bounds": [0.0, 0.0, 4.2, 2.4], "start": [0.6, 1.2, 0.0], "goal": [3.5, 1.2],
+    "name": "wall-window", "bounds": [0.0, 0.0, 5.0, 2.4], "start": [0.5, 1.2, 0.0], "goal": [4.3, 1.2],
     "payload_kg": 2.25,
     "obstacles": [
         {"window": {"center": [WALL_X, 1.2], "yaw": 0.0, "width": 0.70, "sill": 0.13, "head": 0.60, "depth": 0.05}},

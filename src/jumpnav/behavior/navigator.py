@@ -67,7 +67,8 @@ class NavigatorConfig:
     unless the bans change [s]; goal_tolerance_m: reached within [m]; max_sim_time_s: give up
     after (None: 40 s + 4 s per metre of straight-line distance); no_path_patience_s: stop after
     this long without a path [s]; sensor_range_m: how far the map grows around the robot [m];
-    walking_only: never jump (every low obstacle is untraversable); sensing: "cameras" (the
+    walking_only: never jump (every low obstacle is untraversable); obstacle_settle_s: a low
+    obstacle's measurement must stay the same this long before a jump is chosen for it [s]; sensing: "cameras" (the
     simulated depth and tracking cameras feed the voxel map; the planners use the tracking
     camera's pose) or "truth" (the world's geometry revealed within sensor_range_m, simulator
     pose); perfect_sensing: cameras without noise or drift; seed: sensor noise seed."""
@@ -80,6 +81,7 @@ class NavigatorConfig:
     no_path_patience_s: float = 3.0
     sensor_range_m: float = 4.0
     walking_only: bool = False
+    obstacle_settle_s: float = 1.0
     sensing: str = "cameras"
     perfect_sensing: bool = False
     seed: int = 0
@@ -195,13 +197,18 @@ class Navigator:
         self.walking = WalkingController(self.params, self.model)
         self.banned = np.zeros(self.mapper.maps().shape, dtype=bool)
         self._references: dict[str, object] = {}
+        self.jump_selection_wall_s = 0.0  # wall time spent choosing (optimizing, verifying) jumps
         self.events: list[dict] = []
 
     # -- jump selection -------------------------------------------------------------------
     def _select_jump(self, ob: ObstacleAhead) -> JumpEntry | None:
         if self.cfg.walking_only or self.library is None:
             return None
-        return self.library.select(ob.sill_m, ob.depth_m, ob.clearance_m)
+        t0 = time.perf_counter()
+        try:
+            return self.library.select(ob.sill_m, ob.depth_m, ob.clearance_m)
+        finally:
+            self.jump_selection_wall_s += time.perf_counter() - t0
 
     def _reference(self, entry: JumpEntry):
         key = entry.directory
@@ -239,6 +246,7 @@ class Navigator:
         res = self.gp.cfg.resolution_m
 
         path = np.zeros((0, 2))
+        ob_seen = (0.0, None)
         last_plan_t = -1e9
         last_banned = 0
         no_path_since = None
@@ -320,6 +328,22 @@ class Navigator:
                     wp, _ = waypoint_ahead(path, pose[:2], cfg.global_planner.lookahead_m)
                     ob, ob_cells = obstacle_ahead(path, classes, maps, cfg.state_machine.detect_distance_m,
                                                   getattr(self.mapper, "low_points", None))
+                    # decide on an obstacle only once its measurement has settled: the same
+                    # obstacle, sill and clearance within 1 cm, for obstacle_settle_s
+                    if ob is not None:
+                        prev = ob_seen[1]
+                        same = (prev is not None and np.linalg.norm(prev.center_xy - ob.center_xy) < 0.1
+                                and abs(prev.sill_m - ob.sill_m) < 0.01
+                                and (abs(prev.clearance_m - ob.clearance_m) < 0.01
+                                     or (math.isinf(prev.clearance_m) and math.isinf(ob.clearance_m))))
+                        if not same:
+                            ob_seen = (t, ob)
+                        elif t - ob_seen[0] < cfg.obstacle_settle_s:
+                            ob_seen = (ob_seen[0], ob)
+                        if t - ob_seen[0] < cfg.obstacle_settle_s:
+                            ob, ob_cells = None, None
+                    else:
+                        ob_seen = (t, None)
                 jump_finished = jc is not None and jc.done and speed < 0.1 and abs(wz) < 0.3
                 still = self.walking.standing_still() if self.walking.mode == "stand" else False
                 decision = self.sm.step(t, pose, speed if still or decision is None or decision.mode != Mode.STAND
@@ -469,8 +493,10 @@ class Navigator:
             "reached_goal": bool(reached and dist <= cfg.goal_tolerance_m),
             "final_distance_m": round(dist, 4),
             "sim_time_s": round(sim_t, 3),
-            "wall_time_s": round(wall, 3),
-            "realtime_factor": round(sim_t / wall, 3) if wall > 0 else None,
+            "wall_time_s": round(wall, 3),  # the whole run, on-demand jump optimization included
+            "realtime_factor": round(sim_t / (wall - self.jump_selection_wall_s), 3)
+            if wall > self.jump_selection_wall_s else None,
+            "jump_selection_wall_s": round(self.jump_selection_wall_s, 3),
             "jumps": jumps,
             "falls": falls,
             "collisions": int(contacts),
