@@ -30,12 +30,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     n.add_argument("--seed", type=int, default=0, help="first world seed (default 0)")
     n.add_argument("--out", type=Path, help="keep each run's report in this folder")
     n.add_argument("--jump-cache", type=Path, metavar="DIR", help="folder of verified jumps")
+    n.add_argument("--perfect-sensing", action="store_true", help="cameras without noise or drift")
     add_json_arg(n)
     n.set_defaults(func=_bench_navigation)
 
 
 def bench_navigation(params, n_worlds: int, seed: int, out: Path | None = None, cache: Path | None = None,
-                     progress=info) -> dict:
+                     progress=info, perfect_sensing: bool = False) -> dict:
     """Run the worlds; returns {"worlds": [...], "success_rate_jumping": ..., ...}."""
     import tempfile
 
@@ -57,7 +58,8 @@ def bench_navigation(params, n_worlds: int, seed: int, out: Path | None = None, 
         row = {"world": world.name, "window_only": is_window_only(world)}
         for label, walking_only in (("jumping", False), ("walking_only", True)):
             s = run_world(world, params, root / world.name / label, walking_only=walking_only,
-                          library=None if walking_only else libraries[key], progress=lambda m: None)
+                          library=None if walking_only else libraries[key], progress=lambda m: None,
+                          perfect_sensing=perfect_sensing, seed=seed + i)
             row[label] = {k: s[k] for k in ("reached_goal", "final_distance_m", "jumps", "falls", "collisions",
                                             "sim_time_s", "wall_time_s", "reason")}
         rows.append(row)
@@ -77,7 +79,7 @@ def bench_navigation(params, n_worlds: int, seed: int, out: Path | None = None, 
     wall = sum(r[k]["wall_time_s"] for r in rows for k in ("jumping", "walking_only"))
     ok_runs = [r["jumping"] for r in rows if r["jumping"]["reached_goal"]]
     return {
-        "worlds": rows, "n_worlds": n_worlds, "seed": seed,
+        "worlds": rows, "n_worlds": n_worlds, "seed": seed, "perfect_sensing": perfect_sensing,
         "success_rate_jumping": rate(rows, "jumping"),
         "success_rate_walking_only": rate(rows, "walking_only"),
         "window_only_worlds": len(wo),
@@ -90,7 +92,8 @@ def bench_navigation(params, n_worlds: int, seed: int, out: Path | None = None, 
 
 def _bench_navigation(args) -> int:
     params = robot_params(args)
-    res = bench_navigation(params, args.worlds, args.seed, args.out, args.jump_cache)
+    res = bench_navigation(params, args.worlds, args.seed, args.out, args.jump_cache,
+                           perfect_sensing=args.perfect_sensing)
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "bench_summary.json").write_text(json.dumps(res, indent=2))
