@@ -77,7 +77,7 @@ def test_odometry_is_interpolated_at_the_cloud_stamp(tmp_path):
     r, c = np.argwhere(occ > 0)[0]
     x, y = out.mapper.grid.center_of(r, c)
     assert abs(x - want[0]) <= 0.05 + 1e-9 and abs(y - want[1]) <= 0.05 + 1e-9
-    assert out.mapper.maps().cell_height[r, c] == pytest.approx(0.2, abs=1e-5)
+    assert out.mapper.maps().cell_height[r, c] == pytest.approx(0.2, abs=0.011)
 
 
 def test_cloud_in_the_odometry_frame_needs_no_transform(tmp_path):
@@ -86,7 +86,8 @@ def test_cloud_in_the_odometry_frame_needs_no_transform(tmp_path):
 
     ts = rb._typestore(True)
     path = tmp_path / "odomframe.bag"
-    pts = np.array([[2.05, 1.05, 0.4]] * 4, dtype=np.float32)
+    pts = np.array([[2.05, 1.05, z] for z in np.repeat(np.linspace(0.06, 0.4, 8), 3)] + [[2.05, 1.05, 0.0]] * 3,
+                   dtype=np.float32)  # a 0.4 m post on a seen floor, already in the odometry frame
     with Writer(path) as wr:
         c_cloud = wr.add_connection(CLOUD, rb.CLOUD_TYPE, typestore=ts)
         c_odom = wr.add_connection(ODOM, rb.ODOM_TYPE, typestore=ts)
@@ -94,7 +95,7 @@ def test_cloud_in_the_odometry_frame_needs_no_transform(tmp_path):
         wr.write(c_cloud, 0, ts.serialize_ros1(rb.make_cloud(ts, pts, 0, "odom", True), rb.CLOUD_TYPE))
     out = map_from_bag(path, CLOUD, ODOM, bounds_m=(0, 0, 4, 3))
     r, c = out.mapper.grid.cell_of(2.05, 1.05)
-    assert out.mapper.maps().cell_height[r, c] == pytest.approx(0.4, abs=1e-6)
+    assert out.mapper.maps().cell_height[r, c] == pytest.approx(0.4, abs=0.011)
 
 
 def test_bad_bags(tmp_path, scan):
@@ -126,3 +127,51 @@ def test_nan_odometry_rejects_the_cloud_and_leaves_the_map(tmp_path, scan):
     assert any("not finite" in m for m in bad.messages)
     assert bad.n_skipped == 1 and good.n_skipped == 0
     assert bad.mapper.voxels.state_equal(good.mapper.voxels)
+
+
+def test_organized_cloud_with_padding_and_nan_pixels():
+    """A D435-style organized cloud (height > 1, 16-byte points with an rgb field, NaN where
+    there is no depth) decodes to its points, NaNs kept for the mapper to drop and count."""
+    from types import SimpleNamespace as NS
+
+    from jumpnav.mapping.rosbag_io import cloud_points
+
+    h, w = 2, 3
+    rec = np.zeros((h, w), dtype=[("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("rgb", "<f4")])
+    rec["x"] = np.arange(6).reshape(h, w)
+    rec["y"] = 10 + np.arange(6).reshape(h, w)
+    rec["z"] = 20 + np.arange(6).reshape(h, w)
+    rec["x"][1, 2] = np.nan
+    fields = [NS(name=k, offset=4 * i, datatype=7, count=1) for i, k in enumerate(("x", "y", "z", "rgb"))]
+    msg = NS(fields=fields, width=w, height=h, point_step=16, row_step=16 * w, is_bigendian=False,
+             data=rec.view(np.uint8).reshape(-1))
+    pts = cloud_points(msg)
+    assert pts.shape == (6, 3) and pts.dtype == np.float32
+    np.testing.assert_array_equal(pts[:5, 1], 10 + np.arange(5))
+    assert np.isnan(pts[5, 0]) and pts[5, 2] == 25
+    msg.fields = fields[1:]
+    with pytest.raises(ParameterError, match=r"no field\(s\) \['x'\]"):
+        cloud_points(msg)
+
+
+def test_static_transform_chains_through_tf_static():
+    """base_link -> camera_link -> camera_depth_optical_frame (the RealSense convention: optical
+    z forward, x right, y down), composed; unrelated frames are not connected."""
+    from types import SimpleNamespace as NS
+
+    from jumpnav.mapping.rosbag_io import _static_tree, static_transform
+
+    def tf(parent, child, t, q):
+        return NS(header=NS(frame_id=parent), child_frame_id=child,
+                  transform=NS(translation=NS(x=t[0], y=t[1], z=t[2]), rotation=NS(x=q[0], y=q[1], z=q[2], w=q[3])))
+
+    q_opt = Rotation.from_matrix(np.array([[0, 0, 1], [-1, 0, 0], [0, -1, 0]], dtype=float)).as_quat()
+    tree = _static_tree([NS(transforms=[tf("base_link", "camera_link", [0.2, 0.0, 0.05], [0, 0, 0, 1])]),
+                         NS(transforms=[tf("camera_link", "camera_depth_optical_frame", [0.0, 0.015, 0.0], q_opt),
+                                        tf("map", "other", [1, 2, 3], [0, 0, 0, 1])])])
+    T = static_transform(tree, "base_link", "camera_depth_optical_frame")
+    # a point 1 m along the optical axis is 1 m ahead of the camera
+    p = T @ np.array([0.0, 0.0, 1.0, 1.0])
+    np.testing.assert_allclose(p[:3], [1.2, 0.015, 0.05], atol=1e-12)
+    assert static_transform(tree, "base_link", "other") is None
+    np.testing.assert_allclose(static_transform(tree, "camera_link", "camera_link"), np.eye(4))

@@ -59,7 +59,7 @@ def random_cloud(rng, n):
     return pts
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=25, deadline=None, derandomize=True)
 @given(st.integers(0, 10_000), st.integers(1, 400))
 def test_matches_the_reference_on_random_clouds(seed, n):
     rng = np.random.default_rng(seed)
@@ -69,10 +69,13 @@ def test_matches_the_reference_on_random_clouds(seed, n):
     ref = reference(pts)
     got = as_dicts(vg)
     assert got[0] == ref[0] and got[3] == ref[3]
+    q = VoxelGridParams().z_quantum_m
     for k in ref[1]:
-        assert got[1][k] == pytest.approx(ref[1][k], abs=1e-6) and got[2][k] == pytest.approx(ref[2][k], abs=1e-6)
+        # z range rounded outwards to the 1 cm histogram bins
+        assert ref[1][k] - q - 1e-6 <= got[1][k] <= ref[1][k] + 1e-6
+        assert ref[2][k] - 1e-6 <= got[2][k] <= ref[2][k] + q + 1e-6
     assert stats.n_floor == sum(ref[3].values()) and stats.n_obstacle == sum(ref[0].values())
-    assert stats.n_floor + stats.n_obstacle + stats.n_outside + stats.n_nonfinite == n
+    assert stats.n_floor + stats.n_obstacle + stats.n_outside + stats.n_nonfinite == n and stats.n_far == 0
 
 
 def test_sensor_frame_update_equals_map_frame_update():
@@ -88,12 +91,14 @@ def test_sensor_frame_update_equals_map_frame_update():
     a, b = VoxelGrid.covering(BOUNDS), VoxelGrid.covering(BOUNDS)
     a.integrate(pts_w)
     b.integrate(pts_s, T)
-    far = np.linalg.norm(pts_s, axis=1) > VoxelGridParams().floor_max_range_m
+    # (the range limit uses the horizontal distance for floor returns, z ~ 0)
+    d2 = np.sum((pts_w[:, :2] - T[:2, 3]) ** 2, axis=1) + T[2, 3] ** 2
+    far = d2 > VoxelGridParams().floor_max_range_m ** 2
     on_edge = np.abs(pts_w * 10 - np.round(pts_w * 10)).min(axis=1) < 1e-9
     assert not on_edge.any()
     # the sensor-frame update drops far floor returns (range limit); everything else agrees
     assert np.array_equal(a.hits, b.hits)
-    np.testing.assert_allclose(a.zmax[a.hits > 0], b.zmax[b.hits > 0], atol=1e-5)
+    np.testing.assert_allclose(a.zmax[a.hits > 0], b.zmax[b.hits > 0], atol=0.0101)
     floor = np.abs(pts_w[:, 2]) <= VoxelGridParams().floor_tol_m
     c = VoxelGrid.covering(BOUNDS)
     c.integrate(pts_w[~(floor & far)])
@@ -159,3 +164,16 @@ def test_floor_returns_mark_columns_not_voxels():
 def test_bad_params(kw):
     with pytest.raises(ParameterError):
         VoxelGridParams(**kw)
+
+
+def test_range_limits_drop_far_returns_when_the_sensor_is_known():
+    vg = VoxelGrid.covering((0.0, 0.0, 10.0, 2.0))
+    T = np.eye(4)
+    T[:3, 3] = [0.0, 1.0, 0.3]
+    # in the sensor frame (x ahead): an obstacle return at 3.4 m and one at 3.6 m; floor at 2.9 m and 3.2 m
+    pts = np.array([[3.4, 0.0, 0.1], [3.6, 0.0, 0.1], [2.9, 0.0, -0.3], [3.2, 0.0, -0.3]])
+    s = vg.integrate(pts, T)
+    assert (s.n_obstacle, s.n_floor, s.n_far, s.n_outside) == (1, 1, 2, 0) and s.message() == ""
+    # the same points in the map frame without a sensor position: all used
+    s2 = VoxelGrid.covering((0.0, 0.0, 10.0, 2.0)).integrate(pts + T[:3, 3])
+    assert (s2.n_obstacle, s2.n_floor, s2.n_far) == (2, 2, 0)

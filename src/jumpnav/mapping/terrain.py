@@ -8,8 +8,15 @@ stack's top; the first gap of at least ``min_room_m`` ends it. Then:
 * ``clearance``: the underside of the first surface above that gap [m] (``inf`` if there is
   none up to the top of the grid), e.g. a window's upper bar over its lower bar;
 * occupancy: OCCUPIED where the height exceeds ``jumpable_height_m``, FREE otherwise, UNKNOWN
-  where the column was never observed (no floor return and no obstacle on the floor). So a
-  surface high above the floor with room under it is not an obstacle.
+  where the column was not observed well enough. So a surface high above the floor with room
+  under it is not an obstacle.
+
+Evidence rules (against range noise and pose drift, which scatter a few returns past the foot
+of a face): a column's floor counts as seen with ``min_floor_hits`` floor returns that are at
+least as many as its stray obstacle returns (those in voxels below ``min_hits``); over an
+unseen floor a low obstacle needs ``min_low_obstacle_hits`` returns, and a gap above an
+obstacle is trusted as room only with ``min_stack_hits`` returns under it (otherwise the
+column is UNKNOWN rather than guessed).
 
 The 2.5D map (0.2 m tiles) takes, per tile, the maximum height and the minimum clearance of
 its observed cells (NaN where none was observed).
@@ -49,12 +56,15 @@ class TerrainParams:
         min_low_obstacle_hits: a column whose floor was not seen and whose obstacle is low
             (jumpable) needs this many obstacle returns to be FREE; with fewer it stays UNKNOWN
             (a few stray returns at the foot of a box face are not a low obstacle).
+        min_stack_hits: over an unseen floor, an obstacle needs this many returns before a gap
+            above it is trusted as room (else the surface above is part of the obstacle).
     """
 
     jumpable_height_m: float = 0.15
     min_room_m: float = 0.30
     tile_factor: int = 2
-    min_low_obstacle_hits: int = 5
+    min_low_obstacle_hits: int = 10
+    min_stack_hits: int = 5
 
     def __post_init__(self):
         if not (math.isfinite(self.jumpable_height_m) and self.jumpable_height_m >= 0):
@@ -130,8 +140,9 @@ def column_stacks(occupied: np.ndarray, zmin: np.ndarray, zmax: np.ndarray, min_
         hits, min_stack_hits: (nz, rows, cols) returns per voxel; over an unseen floor, a stack
             needs ``min_stack_hits`` returns before a gap above it is trusted as room.
     Returns:
-        (height, clearance, grounded): (rows, cols) arrays; grounded says whether the column
-        has an obstacle on the floor (height > 0).
+        (height, clearance, grounded, doubtful): (rows, cols) arrays; grounded says whether the
+        column has an obstacle on the floor (height > 0); doubtful marks columns where a gap of
+        room was not trusted (so the height includes the surface above it).
     """
     shape2 = occupied.shape[1:]
     seen = np.ones(shape2, dtype=bool) if floor_seen is None else floor_seen.astype(bool)
@@ -139,20 +150,23 @@ def column_stacks(occupied: np.ndarray, zmin: np.ndarray, zmax: np.ndarray, min_
     clearance = np.full(shape2, np.inf)
     done = np.zeros(shape2, dtype=bool)
     stack_hits = np.zeros(shape2, dtype=np.int64)
+    doubtful = np.zeros(shape2, dtype=bool)
     for k in range(occupied.shape[0]):
         active = occupied[k] & ~done
         if not active.any():
             continue
         lo = zmin[k].astype(np.float64)
         trusted = seen | ((top > 0) & (stack_hits >= min_stack_hits))
-        sep = active & trusted & (lo - top >= min_room_m)
+        room = active & (lo - top >= min_room_m)
+        doubtful |= room & ~trusted
+        sep = room & trusted
         clearance[sep] = lo[sep]
         done |= sep
         grow = active & ~sep
         top[grow] = np.maximum(top[grow], zmax[k][grow])
         if hits is not None:
             stack_hits[grow] += hits[k][grow]
-    return top, clearance, top > 0
+    return top, clearance, top > 0, doubtful
 
 
 def _block_reduce(a: np.ndarray, f: int, how: str) -> np.ndarray:
@@ -174,13 +188,15 @@ def terrain_maps(voxels: VoxelGrid, params: TerrainParams = TerrainParams()) -> 
     occ = voxels.occupied()
     zmin = voxels.zmin.reshape(voxels.shape)
     zmax = voxels.zmax.reshape(voxels.shape)
-    floor_seen = voxels.observed_floor()
     hits = voxels.hits.reshape(voxels.shape)
-    height, clearance, grounded = column_stacks(occ, zmin, zmax, params.min_room_m, floor_seen=floor_seen,
-                                                hits=hits, min_stack_hits=params.min_low_obstacle_hits)
+    # floor evidence must outweigh the stray returns (too few to occupy a voxel) above it
+    weak_hits = np.where(occ, 0, hits).sum(axis=0)
+    floor_seen = voxels.observed_floor() & (voxels.floor_hits.reshape(voxels.grid.shape) >= weak_hits)
+    height, clearance, grounded, doubtful = column_stacks(occ, zmin, zmax, params.min_room_m, floor_seen=floor_seen,
+                                                hits=hits, min_stack_hits=params.min_stack_hits)
     column_hits = hits.sum(axis=0)
     low = grounded & (height <= params.jumpable_height_m)
-    known = floor_seen | (grounded & ~(low & (column_hits < params.min_low_obstacle_hits)))
+    known = floor_seen | (grounded & ~(low & (column_hits < params.min_low_obstacle_hits)) & ~doubtful)
     occupancy = np.full(voxels.grid.shape, Cell.UNKNOWN, dtype=np.int8)
     occupancy[known] = Cell.FREE
     occupancy[known & (height > params.jumpable_height_m)] = Cell.OCCUPIED
