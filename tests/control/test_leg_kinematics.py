@@ -73,3 +73,16 @@ def test_inverse_kinematics_out_of_reach(setup):
     geo = all_legs(params)["FL"]
     with pytest.raises(ParameterError, match="out of reach"):
         inverse_kinematics(geo, np.array([0.0, 0.06, -0.6]))
+
+
+def test_vectorized_kinematics_matches_single_leg(setup):
+    from jumpnav.control.leg_kinematics import FourLegs
+    params, _, _ = setup
+    legs = all_legs(params)
+    four = FourLegs(params)
+    rng = np.random.default_rng(5)
+    q = rng.uniform(-1, 1, (4, 3)) + [0.0, -0.8, 1.6]
+    p, J = four.kinematics(q)
+    for i, leg in enumerate(LEGS):
+        np.testing.assert_allclose(p[i], foot_position(legs[leg], q[i]), atol=1e-12)
+        np.testing.assert_allclose(J[i], foot_jacobian(legs[leg], q[i]), atol=1e-12)

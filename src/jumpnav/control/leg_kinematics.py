@@ -124,3 +124,45 @@ def inverse_kinematics(geo: LegGeometry3D, p_leg: np.ndarray) -> np.ndarray:
     # foot = -(l1 s1 + l2 s12), -(l1 c1 + l2 c12): angle of (-x, -z) is q1 + atan2(l2 s2, l1 + l2 c2)
     q1 = np.arctan2(-px, -zp) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
     return np.array([q0, q1, q2])
+
+
+class FourLegs:
+    """Vectorized forward kinematics of the four legs (FL, FR, RL, RR) at once, for the 1 kHz loop.
+
+    Same formulas as :func:`foot_position` and :func:`foot_jacobian`; a test checks they agree.
+    """
+
+    def __init__(self, params: RobotParams):
+        legs = [LegGeometry3D.from_params(params, leg) for leg in LEGS]
+        self.abad_m = np.array([g.abad_m for g in legs])            # (4, 3)
+        self.abad_link_m = np.array([g.abad_link_m for g in legs])  # (4,)
+        self.l1 = legs[0].hip_link_m
+        self.l2 = legs[0].knee_link_m
+
+    def kinematics(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Foot positions in the body frame (4, 3) [m] and Jacobians (4, 3, 3) for q (4, 3)."""
+        q0, q1, q12 = q[:, 0], q[:, 1], q[:, 1] + q[:, 2]
+        l1, l2 = self.l1, self.l2
+        s1, c1, s12, c12 = np.sin(q1), np.cos(q1), np.sin(q12), np.cos(q12)
+        c0, s0 = np.cos(q0), np.sin(q0)
+        x = -(l1 * s1 + l2 * s12)
+        z = -(l1 * c1 + l2 * c12)
+        y = self.abad_link_m
+        p = np.empty((4, 3))
+        p[:, 0] = x
+        p[:, 1] = c0 * y - s0 * z
+        p[:, 2] = s0 * y + c0 * z
+        p += self.abad_m
+        J = np.empty((4, 3, 3))
+        J[:, 0, 0] = 0.0
+        J[:, 1, 0] = -s0 * y - c0 * z
+        J[:, 2, 0] = c0 * y - s0 * z
+        dz1 = l1 * s1 + l2 * s12
+        dz2 = l2 * s12
+        J[:, 0, 1] = -(l1 * c1 + l2 * c12)
+        J[:, 1, 1] = -s0 * dz1
+        J[:, 2, 1] = c0 * dz1
+        J[:, 0, 2] = -l2 * c12
+        J[:, 1, 2] = -s0 * dz2
+        J[:, 2, 2] = c0 * dz2
+        return p, J

@@ -100,3 +100,41 @@ def cartesian_pd(jac: np.ndarray, p: np.ndarray, v: np.ndarray, p_des: np.ndarra
     if f_ff is not None:
         f = f + f_ff
     return jac.T @ f
+
+
+def _ease(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s)
+
+
+def swing_points(p0: np.ndarray, pf: np.ndarray, apex_m: float, s: np.ndarray, duration_s: float,
+                 xy_fraction: float = 1.0, depth_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`swing_point` for several feet at once: p0, pf (n, 3), s (n,) -> positions, velocities (n, 3)."""
+    s = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
+    sx = np.minimum(1.0, s / xy_fraction)
+    b, db = _ease(sx)
+    d = pf - p0
+    p = p0 + d * b[:, None]
+    v = d * np.where(sx < 1.0, db / (duration_s * xy_fraction), 0.0)[:, None]
+    top = np.maximum(p0[:, 2], pf[:, 2]) + apex_m
+    end = pf[:, 2] - depth_m
+    up = s < 0.5
+    bz, dbz = _ease(np.where(up, 2 * s, 2 * s - 1))
+    z_from = np.where(up, p0[:, 2], top)
+    z_to = np.where(up, top, end)
+    p[:, 2] = z_from + (z_to - z_from) * bz
+    v[:, 2] = (z_to - z_from) * dbz * 2 / duration_s
+    return p, v
+
+
+def raibert_footholds(hip_td_world: np.ndarray, v_world: np.ndarray, v_cmd_world: np.ndarray, yaw_rate_cmd: float,
+                      stance_s: float, height_m: float, ground_z_m: float, settings: SwingSettings) -> np.ndarray:
+    """:func:`raibert_foothold` for several hips (n, 3) sharing the body velocity -> (n, 3)."""
+    off = v_world[:2] * stance_s / 2 + settings.k_velocity * (v_world[:2] - v_cmd_world[:2])
+    off = off + (height_m / (2 * GRAVITY_M_S2)) * np.array([v_world[1] * yaw_rate_cmd, -v_world[0] * yaw_rate_cmd])
+    n = np.linalg.norm(off)
+    if n > settings.max_offset_m:
+        off = off * (settings.max_offset_m / n)
+    out = hip_td_world.copy()
+    out[:, :2] += off
+    out[:, 2] = ground_z_m
+    return out

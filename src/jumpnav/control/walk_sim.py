@@ -22,16 +22,16 @@ from jumpnav.robot.mjcf import build_scene_model
 from jumpnav.robot.params import LEGS, RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
 
-CONTROL_DT_S = 0.001
+CONTROL_HZ = 1000.0   # default leg-control rate; 500 Hz also works (the issue allows 500 Hz - 1 kHz)
 SLIP_SPEED_M_S = 0.25    # a stance foot on the floor moving faster than this is slipping
-SLIP_MIN_TICKS = 5       # for at least this many control ticks (5 ms)
+SLIP_MIN_S = 0.005       # for at least 5 ms
 
 CommandFn = Callable[[float], VelocityCommand]
 
 
 @dataclass
 class WalkLog:
-    """Per-tick log (1 kHz) of a walking run and its summary facts."""
+    """Per-tick log (one row per control tick) of a walking run and its summary facts."""
 
     t: np.ndarray
     cmd: np.ndarray            # (n, 3) commanded vx, vy, yaw rate (after clipping)
@@ -44,6 +44,7 @@ class WalkLog:
     foot_slips: int
     sim_time_s: float
     wall_time_s: float
+    cpu_time_s: float
     solve_times_s: list[float] = field(default_factory=list)
     build_times_s: list[float] = field(default_factory=list)
     solve_failures: int = 0
@@ -101,12 +102,16 @@ def lay_down(model: mujoco.MjModel, data: mujoco.MjData, params: RobotParams) ->
 def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *, start: str = "stand",
                   stand_first_s: float = 0.0, settings: WalkingSettings | None = None,
                   push: Callable[[float], np.ndarray] | None = None, stop_on_fall: bool = True,
-                  frame_cb: Callable[[mujoco.MjModel, mujoco.MjData, float], None] | None = None) -> WalkLog:
+                  frame_cb: Callable[[mujoco.MjModel, mujoco.MjData, float], None] | None = None,
+                  control_hz: float = CONTROL_HZ) -> WalkLog:
     """Walk for duration_s [s] under command(t) (after stand_first_s of standing).
 
     ``start``: "stand" (home keyframe) or "lying" (stand up first). ``push(t)`` returns a 6-vector
     applied to the trunk as xfrc_applied (force, torque in world), for disturbance tests.
     """
+    if control_hz not in (500.0, 1000.0):
+        raise ParameterError(f"control_hz must be 500 or 1000, got {control_hz!r}")
+    dt = 1.0 / control_hz
     if start not in ("stand", "lying"):
         raise ParameterError(f"start must be 'stand' or 'lying', got {start!r}")
     if not (np.isfinite(duration_s) and duration_s > 0):
@@ -118,8 +123,9 @@ def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *,
     limiter = TorqueLimiter(params)
     ctrl.reset(data, 0.0)
     idx = ctrl.idx
-    substeps = max(1, round(CONTROL_DT_S / model.opt.timestep))
-    n = int(round((duration_s + stand_first_s) / CONTROL_DT_S))
+    substeps = max(1, round(dt / model.opt.timestep))
+    n = int(round((duration_s + stand_first_s) / dt))
+    slip_ticks_min = max(1, round(SLIP_MIN_S / dt))
     foot_sites = [model.site(f"{leg}_foot_site").id for leg in LEGS]
     t_log, cmd_log, meas, pos, rpys, modes = [], [], [], [], [], []
     slip_ticks = np.zeros(4, dtype=int)
@@ -127,8 +133,9 @@ def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *,
     prev_feet = data.site_xpos[foot_sites].copy()
     fall, fall_t = None, None
     wall0 = time.perf_counter()
+    cpu0 = time.process_time()
     for k in range(n):
-        t = k * CONTROL_DT_S
+        t = k * dt
         walking = t >= stand_first_s
         cmd = command(t - stand_first_s) if walking else VelocityCommand()
         if walking and ctrl.requested_mode != "walk" and ctrl.mode != "standup":
@@ -146,12 +153,12 @@ def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *,
         c, s = np.cos(rpy[2]), np.sin(rpy[2])
         yaw_rate = (R @ data.qvel[idx.root_dof_adr + 3:idx.root_dof_adr + 6])[2]
         feet = data.site_xpos[foot_sites]
-        speed = np.linalg.norm((feet - prev_feet)[:, :2], axis=1) / CONTROL_DT_S
+        speed = np.linalg.norm((feet - prev_feet)[:, :2], axis=1) / dt
         prev_feet = feet.copy()
         on_floor = feet[:, 2] < params.leg.foot_radius_m + 0.003
         sl = on_floor & (speed > SLIP_SPEED_M_S) & ctrl._contact
         slip_ticks = np.where(sl, slip_ticks + 1, 0)
-        slips += int(np.sum(slip_ticks == SLIP_MIN_TICKS))
+        slips += int(np.sum(slip_ticks == slip_ticks_min))
         if walking:
             t_log.append(t - stand_first_s)
             cmd_log.append(ctrl.s.limits.clip(cmd)[0].as_array())
@@ -166,8 +173,9 @@ def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *,
                 if stop_on_fall:
                     break
     wall = time.perf_counter() - wall0
+    cpu = time.process_time() - cpu0
     return WalkLog(t=np.array(t_log), cmd=np.array(cmd_log).reshape(-1, 3), measured=np.array(meas).reshape(-1, 3),
                    position=np.array(pos), rpy=np.array(rpys), mode=modes, fall=fall, fall_time_s=fall_t,
-                   foot_slips=slips, sim_time_s=float(data.time), wall_time_s=wall,
+                   foot_slips=slips, sim_time_s=float(data.time), wall_time_s=wall, cpu_time_s=cpu,
                    solve_times_s=list(ctrl.solve_times_s), build_times_s=list(ctrl.build_times_s),
                    solve_failures=ctrl.solve_failures, sim_warnings=int(sum(w.number for w in data.warning)))

@@ -30,10 +30,10 @@ import numpy as np
 
 from jumpnav.control.fall import FallCriteria, fall_reason
 from jumpnav.control.gait import Gait, standing, trot
-from jumpnav.control.leg_kinematics import all_legs, foot_jacobian, foot_position, inverse_kinematics
+from jumpnav.control.leg_kinematics import FourLegs, all_legs, foot_jacobian, inverse_kinematics
 from jumpnav.control.mpc import ConvexMpc, MpcSettings, reference_trajectory
 from jumpnav.control.srb_model import NX, SrbDynamics, rigid_body, rz
-from jumpnav.control.swing import SwingSettings, cartesian_pd, raibert_foothold, swing_point
+from jumpnav.control.swing import SwingSettings, raibert_footholds, swing_points
 from jumpnav.errors import ParameterError, SolveError
 from jumpnav.robot.params import LEGS, RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
@@ -102,6 +102,7 @@ class WalkingSettings:
         standup_fold_s, standup_rise_s: stand-up phase durations [s]; standup_kp, standup_kd: joint PD.
         settle_speed_m_s, settle_rate_rad_s, settle_time_s: "standing still" thresholds.
         turn_gain, turn_tolerance_rad: turning in place to a commanded stop yaw.
+        foothold_every_ticks: how often (control ticks) footholds are recomputed during a swing.
         trim_gain_per_s, trim_max: integral action on roll, pitch [rad] and height [m] errors,
             added to the MPC reference (limited to trim_max).
         fall: fall criteria.
@@ -115,6 +116,7 @@ class WalkingSettings:
     stance_kd: float = 5.0
     joint_kd: float = 0.1
     leg_bias_compensation: bool = True
+    foothold_every_ticks: int = 5
     trim_gain_per_s: float = 2.0
     trim_max: float = 0.04
     position_lead_max_m: float = 0.1
@@ -165,6 +167,15 @@ def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
                      math.atan2(R[1, 0], R[0, 0])])
 
 
+def _cross_rows(w: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """w x p for one vector w and rows p (n, 3)."""
+    out = np.empty_like(p)
+    out[:, 0] = w[1] * p[:, 2] - w[2] * p[:, 1]
+    out[:, 1] = w[2] * p[:, 0] - w[0] * p[:, 2]
+    out[:, 2] = w[0] * p[:, 1] - w[1] * p[:, 0]
+    return out
+
+
 def wrap_angle(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
 
@@ -179,6 +190,7 @@ class WalkingController:
         self.idx = RobotIndex.from_model(model)
         self.limiter = TorqueLimiter(params)
         self.legs = all_legs(params)
+        self.four = FourLegs(params)
         self.body = rigid_body(params)
         self.mpc = ConvexMpc(SrbDynamics(self.body), self.s.mpc)
         self.trot: Gait = trot(self.s.gait_segments)
@@ -195,6 +207,9 @@ class WalkingController:
         self.last_solution = None
         self._mode = "stand"
         self._initialized = False
+        self._last_cmd_in = None
+        self._last_cmd = VelocityCommand()
+        self._last_clip_msgs: list[str] = []
 
     # ---- public API -------------------------------------------------------------------
     @property
@@ -227,6 +242,7 @@ class WalkingController:
         self._was_swing = np.zeros(4, dtype=bool)
         self._still_since: float | None = None
         self._trim = np.zeros(3)
+        self._foothold_ticks = 0
         self._t = t
         self.fall: str | None = None
         low = x.p_origin[2] < 0.75 * self.params.standing_height_m()
@@ -268,10 +284,14 @@ class WalkingController:
             raise ParameterError(f"cmd must be a VelocityCommand, got {type(cmd).__name__}")
         if not math.isfinite(t):
             raise ParameterError(f"time must be finite, got {t!r}")
-        cmd, msgs = self.s.limits.clip(cmd)
-        if msgs and msgs != getattr(self, "_last_clip_msgs", None):
-            warnings.warn("; ".join(msgs), CommandClippedWarning, stacklevel=2)
-        self._last_clip_msgs = msgs
+        if cmd is not self._last_cmd_in:
+            self._last_cmd_in = cmd
+            clipped, msgs = self.s.limits.clip(cmd)
+            if msgs and msgs != self._last_clip_msgs:
+                warnings.warn("; ".join(msgs), CommandClippedWarning, stacklevel=2)
+            self._last_clip_msgs = msgs
+            self._last_cmd = clipped
+        cmd = self._last_cmd
         dt = max(0.0, t - self._t)
         self._t = t
         x = self.read_state(data)
@@ -298,7 +318,7 @@ class WalkingController:
         w_w = R @ w_b
         c = R @ self.body.com_offset_m
         return BodyState(R=R, rpy=rpy_from_rotation(R), p_origin=p_o, v_origin=v_o, omega_world=w_w, omega_body=w_b,
-                         p_com=p_o + c, v_com=v_o + np.cross(w_w, c), q=data.qpos[i.qpos_adr].reshape(4, 3).copy(),
+                         p_com=p_o + c, v_com=v_o + _cross_rows(w_w, c[None])[0], q=data.qpos[i.qpos_adr].reshape(4, 3).copy(),
                          qd=data.qvel[i.dof_adr].reshape(4, 3).copy())
 
     def _update_yaw(self, x: BodyState) -> None:
@@ -408,43 +428,47 @@ class WalkingController:
             v_world = np.zeros(3)
         yaw_rate = self._cmd_filt[2] if self._mode == "walk" else 0.0
         sub = min(max(step_f - step, 0.0), 1.0)
-        contact = self._gait.contact(step)
         swing_phase = self._gait.swing_phase(step, sub)
-        feet_b = np.array([foot_position(g, x.q[i]) for i, g in enumerate(self.legs.values())])
+        swinging = swing_phase >= 0
+        feet_b, J = self.four.kinematics(x.q)
         feet_w = x.p_origin + feet_b @ x.R.T
-        # footholds of swinging legs
+        # footholds of swinging legs (hip predicted at touchdown + Raibert offset)
         swing_s = s.mpc.dt_s * (n_seg - self._gait.durations[0]) if self._gait is self.trot else 0.0
         stance_s = s.mpc.dt_s * self._gait.durations[0]
-        for i in range(4):
-            if swing_phase[i] >= 0:
-                if not self._was_swing[i]:
-                    self._swing_p0[i] = feet_w[i]
-                t_rem = (1.0 - swing_phase[i]) * swing_s
-                yaw_td = self._yaw_unwrapped + yaw_rate * t_rem
-                shoulder = rz(-yaw_rate * stance_s / 2) @ self.shoulders_b[i]
-                hip_td = x.p_com + v_world * t_rem + rz(yaw_td) @ shoulder
-                hip_td[:2] += (rz(yaw_td) @ (-self.body.com_offset_m))[:2]
-                self._foothold[i] = raibert_foothold(hip_td, x.v_com, v_world, yaw_rate, stance_s, self.com_height_m,
-                                                     self.foot_z_m, s.swing)
-            self._was_swing[i] = swing_phase[i] >= 0
+        lifted = swinging & ~self._was_swing
+        self._swing_p0[lifted] = feet_w[lifted]
+        # footholds move slowly: refreshed at liftoff, at every MPC step and every few ticks between
+        self._foothold_ticks += 1
+        if np.any(swinging) and (new_step or np.any(lifted) or self._foothold_ticks >= self.s.foothold_every_ticks):
+            self._foothold_ticks = 0
+            t_rem = (1.0 - swing_phase) * swing_s                           # (4,)
+            yaw_td = self._yaw_unwrapped + yaw_rate * t_rem
+            c, sn = np.cos(yaw_td), np.sin(yaw_td)
+            sh = self.shoulders_b @ rz(-yaw_rate * stance_s / 2).T - self.body.com_offset_m
+            hip_td = x.p_com + np.outer(t_rem, v_world)
+            hip_td[:, 0] += c * sh[:, 0] - sn * sh[:, 1]
+            hip_td[:, 1] += sn * sh[:, 0] + c * sh[:, 1]
+            fh = raibert_footholds(hip_td, x.v_com, v_world, yaw_rate, stance_s, self.com_height_m, self.foot_z_m,
+                                   s.swing)
+            self._foothold[swinging] = fh[swinging]
+        self._was_swing = swinging
         if new_step:
             self._mpc_step = step
             self._solve_mpc(x, step, v_world, yaw_rate, feet_w)
-        tau = np.zeros((4, 3))
-        for i, g in enumerate(self.legs.values()):
-            J = foot_jacobian(g, x.q[i])
-            v_b = J @ x.qd[i]
-            if swing_phase[i] >= 0:
-                p_w, v_w = swing_point(self._swing_p0[i], self._foothold[i], s.swing.apex_m, swing_phase[i], swing_s,
-                                       s.swing.xy_fraction, s.swing.touchdown_depth_m)
-                p_des_b = x.R.T @ (p_w - x.p_origin)
-                v_des_b = x.R.T @ (v_w - x.v_origin) - np.cross(x.omega_body, p_des_b)
-                tau[i] = cartesian_pd(J, feet_b[i], v_b, p_des_b, v_des_b, s.swing.kp(), s.swing.kd)
-            else:
-                f_b = x.R.T @ (-self._forces[i])
-                v_des_b = -x.R.T @ x.v_origin - np.cross(x.omega_body, feet_b[i])
-                tau[i] = J.T @ (f_b + s.stance_kd * (v_des_b - v_b))
-            tau[i] -= s.joint_kd * x.qd[i]
+        v_b = np.einsum("lij,lj->li", J, x.qd)
+        RT = x.R.T
+        # stance: push with the MPC force, damp foot motion relative to the ground
+        f_leg = -self._forces @ x.R                                          # rows: R^T (-f)
+        v_still_b = -(RT @ x.v_origin) - _cross_rows(x.omega_body, feet_b)
+        f_leg += s.stance_kd * (v_still_b - v_b)
+        if np.any(swinging):
+            p_w, v_w = swing_points(self._swing_p0, self._foothold, s.swing.apex_m, np.maximum(swing_phase, 0.0),
+                                    max(swing_s, 1e-3), s.swing.xy_fraction, s.swing.touchdown_depth_m)
+            p_des_b = (p_w - x.p_origin) @ x.R
+            v_des_b = (v_w - x.v_origin) @ x.R - _cross_rows(x.omega_body, p_des_b)
+            f_swing = s.swing.kp() * (p_des_b - feet_b) + s.swing.kd * (v_des_b - v_b)
+            f_leg[swinging] = f_swing[swinging]
+        tau = np.einsum("lji,lj->li", J, f_leg) - s.joint_kd * x.qd
         return tau.ravel()
 
     def _ready_to_stand(self, x: BodyState) -> bool:
