@@ -273,7 +273,7 @@ class ConvexMpc:
             self._solver.update(q=qp.q, l=qp.l, u=qp.u, Ax=qp.A.data)
             if self._last_z is not None:
                 self._solver.warm_start(x=self._last_z)
-        res = self._solver.solve()
+        res = self._solver.solve(raise_error=False)
         status = res.info.status_val
         ok = status in (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE,
                         osqp.SolverStatus.OSQP_MAX_ITER_REACHED)
