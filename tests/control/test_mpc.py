@@ -71,9 +71,12 @@ def test_forces_respect_friction_cone_and_limits(dyn, v_ref):
     x0 = _state(v=(-v_ref, 0.3, 0.0))
     ref = reference_trajectory(x0, np.zeros(3), 0.0, np.array([v_ref, -0.3, 0.0]), 1.0, 0.29, s.horizon, s.dt_s)
     table = trot(10).table(3, s.horizon)
-    sol = mpc.solve(mpc.build(x0, ref, FEET, table))
+    built = mpc.build(x0, ref, FEET, table)
+    sol = mpc.solve(built)
     f = sol.forces
-    tol = 1e-3 * s.f_max_n  # OSQP's eps_abs/eps_rel on forces of tens of newtons
+    z = np.concatenate([sol.states.ravel(), f.ravel()])
+    # OSQP's primal residual bound (unscaled termination): eps_abs + eps_rel * max(|A z|, |z|)
+    tol = s.eps_abs + s.eps_rel * max(np.max(np.abs(built.A @ z)), np.max(np.abs(z))) + 1e-9
     stance = table.astype(bool)
     assert np.all(np.abs(f[~stance]) < tol), "swing feet must carry no force"
     fz = f[..., 2][stance]

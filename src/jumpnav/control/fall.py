@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 
 from jumpnav.errors import ParameterError
@@ -25,7 +27,7 @@ class FallCriteria:
 
 def tilt_deg(body_rotation: np.ndarray) -> float:
     """Angle between the body z axis and the world z axis [deg]."""
-    return float(np.degrees(np.arccos(np.clip(body_rotation[2, 2], -1.0, 1.0))))
+    return math.degrees(math.acos(max(-1.0, min(1.0, float(body_rotation[2, 2])))))
 
 
 def fall_reason(height_m: float, body_rotation: np.ndarray, criteria: FallCriteria = FallCriteria()) -> str | None:

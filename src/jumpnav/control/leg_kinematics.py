@@ -16,6 +16,7 @@ abad joint (:func:`foot_in_leg_frame`). Tests check both against MuJoCo's sites 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -138,31 +139,26 @@ class FourLegs:
         self.abad_link_m = np.array([g.abad_link_m for g in legs])  # (4,)
         self.l1 = legs[0].hip_link_m
         self.l2 = legs[0].knee_link_m
+        self._abad = self.abad_m.tolist()
+        self._ylink = self.abad_link_m.tolist()
 
     def kinematics(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Foot positions in the body frame (4, 3) [m] and Jacobians (4, 3, 3) for q (4, 3)."""
-        q0, q1, q12 = q[:, 0], q[:, 1], q[:, 1] + q[:, 2]
+        """Foot positions in the body frame (4, 3) [m] and Jacobians (4, 3, 3) for q (4, 3).
+
+        Plain floats in a loop: for four legs this is faster than numpy's per-call overhead.
+        """
         l1, l2 = self.l1, self.l2
-        s1, c1, s12, c12 = np.sin(q1), np.cos(q1), np.sin(q12), np.cos(q12)
-        c0, s0 = np.cos(q0), np.sin(q0)
-        x = -(l1 * s1 + l2 * s12)
-        z = -(l1 * c1 + l2 * c12)
-        y = self.abad_link_m
-        p = np.empty((4, 3))
-        p[:, 0] = x
-        p[:, 1] = c0 * y - s0 * z
-        p[:, 2] = s0 * y + c0 * z
-        p += self.abad_m
-        J = np.empty((4, 3, 3))
-        J[:, 0, 0] = 0.0
-        J[:, 1, 0] = -s0 * y - c0 * z
-        J[:, 2, 0] = c0 * y - s0 * z
-        dz1 = l1 * s1 + l2 * s12
-        dz2 = l2 * s12
-        J[:, 0, 1] = -(l1 * c1 + l2 * c12)
-        J[:, 1, 1] = -s0 * dz1
-        J[:, 2, 1] = c0 * dz1
-        J[:, 0, 2] = -l2 * c12
-        J[:, 1, 2] = -s0 * dz2
-        J[:, 2, 2] = c0 * dz2
-        return p, J
+        sin, cos = math.sin, math.cos
+        P, J = [], []
+        for (q0, q1, q2), (ax, ay, az), y in zip(q.tolist(), self._abad, self._ylink):
+            q12 = q1 + q2
+            s1, c1, s12, c12, s0, c0 = sin(q1), cos(q1), sin(q12), cos(q12), sin(q0), cos(q0)
+            dz1 = l1 * s1 + l2 * s12
+            dz2 = l2 * s12
+            x = -dz1
+            z = -(l1 * c1 + l2 * c12)
+            P.append((ax + x, ay + c0 * y - s0 * z, az + s0 * y + c0 * z))
+            J.append(((0.0, z, -l2 * c12),
+                      (-s0 * y - c0 * z, -s0 * dz1, -s0 * dz2),
+                      (c0 * y - s0 * z, c0 * dz1, c0 * dz2)))
+        return np.array(P), np.array(J)

@@ -76,8 +76,8 @@ class MpcSettings:
     mu: float = 0.4
     f_min_n: float = 0.0
     f_max_n: float = 120.0
-    eps_abs: float = 1e-4
-    eps_rel: float = 1e-4
+    eps_abs: float = 1e-3
+    eps_rel: float = 1e-3
     max_iter: int = 400
     weights: MpcWeights = field(default_factory=MpcWeights)
 

@@ -55,30 +55,35 @@ def bezier(s: float) -> tuple[float, float]:
     return s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s)
 
 
+def _swing_floats(p0, pf, apex_m: float, s: float, duration_s: float, xy_fraction: float, depth_m: float):
+    s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
+    sx = min(1.0, s / xy_fraction)
+    b, db = bezier(sx)
+    dxy = db / (duration_s * xy_fraction) if sx < 1.0 else 0.0
+    dx, dy = pf[0] - p0[0], pf[1] - p0[1]
+    top = max(p0[2], pf[2]) + apex_m
+    if s < 0.5:
+        bz, dbz = bezier(2.0 * s)
+        z_from, z_to = p0[2], top
+    else:
+        bz, dbz = bezier(2.0 * s - 1.0)
+        z_from, z_to = top, pf[2] - depth_m
+    return ((p0[0] + dx * b, p0[1] + dy * b, z_from + (z_to - z_from) * bz),
+            (dx * dxy, dy * dxy, (z_to - z_from) * dbz * 2.0 / duration_s))
+
+
 def swing_point(p0: np.ndarray, pf: np.ndarray, apex_m: float, s: float, duration_s: float,
                 xy_fraction: float = 1.0, depth_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Position and velocity (world) at swing phase s in [0, 1] of a swing of duration_s [s].
 
     The horizontal motion is done by ``xy_fraction`` of the swing (the foot then comes straight
-    down), and the vertical profile ends ``depth_m`` below ``pf``, so that a lagging foot still
-    lands on time and without horizontal speed.
+    down), and the vertical profile rises ``apex_m`` above the higher end point and ends
+    ``depth_m`` below ``pf``, so that a lagging foot still lands on time and without
+    horizontal speed.
     """
-    s = float(np.clip(s, 0.0, 1.0))
-    sx = min(1.0, s / xy_fraction)
-    b, db = bezier(sx)
-    p = p0 + (pf - p0) * b
-    v = (pf - p0) * db / (duration_s * xy_fraction) if sx < 1.0 else np.zeros(3)
-    pf = np.array([pf[0], pf[1], pf[2] - depth_m])
-    top = max(p0[2], pf[2] + depth_m) + apex_m
-    if s < 0.5:
-        bz, dbz = bezier(2 * s)
-        p[2] = p0[2] + (top - p0[2]) * bz
-        v[2] = (top - p0[2]) * dbz * 2 / duration_s
-    else:
-        bz, dbz = bezier(2 * s - 1)
-        p[2] = top + (pf[2] - top) * bz
-        v[2] = (pf[2] - top) * dbz * 2 / duration_s
-    return p, v
+    p, v = _swing_floats(np.asarray(p0, dtype=float).tolist(), np.asarray(pf, dtype=float).tolist(), apex_m,
+                         float(s), duration_s, xy_fraction, depth_m)
+    return np.array(p), np.array(v)
 
 
 def raibert_foothold(hip_td_world: np.ndarray, v_world: np.ndarray, v_cmd_world: np.ndarray, yaw_rate_cmd: float,
@@ -102,28 +107,12 @@ def cartesian_pd(jac: np.ndarray, p: np.ndarray, v: np.ndarray, p_des: np.ndarra
     return jac.T @ f
 
 
-def _ease(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    return s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s)
-
-
 def swing_points(p0: np.ndarray, pf: np.ndarray, apex_m: float, s: np.ndarray, duration_s: float,
                  xy_fraction: float = 1.0, depth_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """:func:`swing_point` for several feet at once: p0, pf (n, 3), s (n,) -> positions, velocities (n, 3)."""
-    s = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
-    sx = np.minimum(1.0, s / xy_fraction)
-    b, db = _ease(sx)
-    d = pf - p0
-    p = p0 + d * b[:, None]
-    v = d * np.where(sx < 1.0, db / (duration_s * xy_fraction), 0.0)[:, None]
-    top = np.maximum(p0[:, 2], pf[:, 2]) + apex_m
-    end = pf[:, 2] - depth_m
-    up = s < 0.5
-    bz, dbz = _ease(np.where(up, 2 * s, 2 * s - 1))
-    z_from = np.where(up, p0[:, 2], top)
-    z_to = np.where(up, top, end)
-    p[:, 2] = z_from + (z_to - z_from) * bz
-    v[:, 2] = (z_to - z_from) * dbz * 2 / duration_s
-    return p, v
+    out = [_swing_floats(a, b, apex_m, si, duration_s, xy_fraction, depth_m)
+           for a, b, si in zip(np.asarray(p0).tolist(), np.asarray(pf).tolist(), np.asarray(s, dtype=float).tolist())]
+    return np.array([o[0] for o in out]), np.array([o[1] for o in out])
 
 
 def raibert_footholds(hip_td_world: np.ndarray, v_world: np.ndarray, v_cmd_world: np.ndarray, yaw_rate_cmd: float,

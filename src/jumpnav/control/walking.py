@@ -163,8 +163,8 @@ class BodyState:
 
 def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
     """ZYX Euler angles (roll, pitch, yaw) [rad] of a rotation matrix."""
-    return np.array([math.atan2(R[2, 1], R[2, 2]), -math.asin(max(-1.0, min(1.0, R[2, 0]))),
-                     math.atan2(R[1, 0], R[0, 0])])
+    (r00, _, _), (r10, _, _), (r20, r21, r22) = R.tolist()
+    return np.array([math.atan2(r21, r22), -math.asin(max(-1.0, min(1.0, r20))), math.atan2(r10, r00)])
 
 
 def _cross_rows(w: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -191,6 +191,7 @@ class WalkingController:
         self.limiter = TorqueLimiter(params)
         self.legs = all_legs(params)
         self.four = FourLegs(params)
+        self._kp_swing = self.s.swing.kp()
         self.body = rigid_body(params)
         self.mpc = ConvexMpc(SrbDynamics(self.body), self.s.mpc)
         self.trot: Gait = trot(self.s.gait_segments)
@@ -312,14 +313,16 @@ class WalkingController:
         """Body pose and twist from the simulator (no estimator), joints by name."""
         i = self.idx
         R = data.xmat[i.trunk_body].reshape(3, 3).copy()
-        p_o = data.qpos[i.root_qpos_adr:i.root_qpos_adr + 3].copy()
-        v_o = data.qvel[i.root_dof_adr:i.root_dof_adr + 3].copy()
-        w_b = data.qvel[i.root_dof_adr + 3:i.root_dof_adr + 6].copy()
+        a, b = i.root_qpos_adr, i.root_dof_adr
+        p_o = data.qpos[a:a + 3].copy()
+        v = data.qvel[b:b + 6]
+        v_o, w_b = v[:3].copy(), v[3:].copy()
         w_w = R @ w_b
         c = R @ self.body.com_offset_m
+        wc = (w_w[1] * c[2] - w_w[2] * c[1], w_w[2] * c[0] - w_w[0] * c[2], w_w[0] * c[1] - w_w[1] * c[0])
         return BodyState(R=R, rpy=rpy_from_rotation(R), p_origin=p_o, v_origin=v_o, omega_world=w_w, omega_body=w_b,
-                         p_com=p_o + c, v_com=v_o + _cross_rows(w_w, c[None])[0], q=data.qpos[i.qpos_adr].reshape(4, 3).copy(),
-                         qd=data.qvel[i.dof_adr].reshape(4, 3).copy())
+                         p_com=p_o + c, v_com=v_o + wc, q=data.qpos[i.qpos_adr].reshape(4, 3),
+                         qd=data.qvel[i.dof_adr].reshape(4, 3))
 
     def _update_yaw(self, x: BodyState) -> None:
         d = wrap_angle(float(x.rpy[2]) - self._yaw_raw_prev)
@@ -462,12 +465,12 @@ class WalkingController:
         v_still_b = -(RT @ x.v_origin) - _cross_rows(x.omega_body, feet_b)
         f_leg += s.stance_kd * (v_still_b - v_b)
         if np.any(swinging):
-            p_w, v_w = swing_points(self._swing_p0, self._foothold, s.swing.apex_m, np.maximum(swing_phase, 0.0),
-                                    max(swing_s, 1e-3), s.swing.xy_fraction, s.swing.touchdown_depth_m)
+            p_w, v_w = swing_points(self._swing_p0[swinging], self._foothold[swinging], s.swing.apex_m,
+                                    swing_phase[swinging], max(swing_s, 1e-3), s.swing.xy_fraction,
+                                    s.swing.touchdown_depth_m)
             p_des_b = (p_w - x.p_origin) @ x.R
             v_des_b = (v_w - x.v_origin) @ x.R - _cross_rows(x.omega_body, p_des_b)
-            f_swing = s.swing.kp() * (p_des_b - feet_b) + s.swing.kd * (v_des_b - v_b)
-            f_leg[swinging] = f_swing[swinging]
+            f_leg[swinging] = self._kp_swing * (p_des_b - feet_b[swinging]) + s.swing.kd * (v_des_b - v_b[swinging])
         tau = np.einsum("lji,lj->li", J, f_leg) - s.joint_kd * x.qd
         return tau.ravel()
 
