@@ -17,7 +17,7 @@ def test_walk_json_and_plot(tmp_path, capsys):
     res = json.loads(out.out)
     assert KEYS <= set(res)
     assert res["falls"] == 0 and res["sim_time_s"] == pytest.approx(2.0, abs=0.01)
-    assert "vx 2.5 clipped to 1.5" in out.err
+    assert "vx 2.5 clipped to 2" in out.err
     assert plot.exists() and plot.stat().st_size > 10_000
 
 

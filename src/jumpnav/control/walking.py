@@ -68,7 +68,7 @@ class VelocityCommand:
 class CommandLimits:
     """Largest commands the walking controller accepts [m/s, rad/s]; beyond them it clips and warns."""
 
-    vx_forward_m_s: float = 1.5
+    vx_forward_m_s: float = 2.0
     vx_backward_m_s: float = 0.8
     vy_m_s: float = 0.5
     yaw_rate_rad_s: float = 2.0
