@@ -4,7 +4,6 @@ and the OSQP solution against Clarabel on the same QP."""
 import numpy as np
 import pytest
 import scipy.linalg
-import scipy.sparse as sp
 
 from jumpnav.control.gait import standing, trot
 from jumpnav.control.mpc import ConvexMpc, MpcSettings, reference_trajectory

@@ -72,9 +72,10 @@ def random_commands(seed: int, period_s: float = 2.0, vx_max: float = 0.8, vy_ma
     table = np.column_stack([rng.uniform(-vx_max, vx_max, n), rng.uniform(-vy_max, vy_max, n),
                              rng.uniform(-yaw_rate_max, yaw_rate_max, n)])
 
+    cmds = [VelocityCommand(*row) for row in table.tolist()]
+
     def fn(t: float) -> VelocityCommand:
-        k = min(int(t // period_s), n - 1)
-        return VelocityCommand(*table[k])
+        return cmds[min(int(t // period_s), n - 1)]
     return fn
 
 
@@ -132,6 +133,7 @@ def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *,
     slips = 0
     prev_feet = data.site_xpos[foot_sites].copy()
     fall, fall_t = None, None
+    last_cmd, last_arr = None, None
     wall0 = time.perf_counter()
     cpu0 = time.process_time()
     for k in range(n):
@@ -161,7 +163,9 @@ def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *,
         slips += int(np.sum(slip_ticks == slip_ticks_min))
         if walking:
             t_log.append(t - stand_first_s)
-            cmd_log.append(ctrl.s.limits.clip(cmd)[0].as_array())
+            if cmd is not last_cmd:
+                last_cmd, last_arr = cmd, ctrl.s.limits.clip(cmd)[0].as_array()
+            cmd_log.append(last_arr)
             meas.append([c * v[0] + s * v[1], -s * v[0] + c * v[1], yaw_rate])
         pos.append(data.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 3].copy())
         rpys.append(rpy)

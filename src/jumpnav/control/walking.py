@@ -32,10 +32,10 @@ from jumpnav.control.fall import FallCriteria, fall_reason
 from jumpnav.control.gait import Gait, standing, trot
 from jumpnav.control.leg_kinematics import FourLegs, all_legs, foot_jacobian, inverse_kinematics
 from jumpnav.control.mpc import ConvexMpc, MpcSettings, reference_trajectory
-from jumpnav.control.srb_model import NX, SrbDynamics, rigid_body, rz
+from jumpnav.control.srb_model import SrbDynamics, rigid_body, rz
 from jumpnav.control.swing import SwingSettings, raibert_footholds, swing_points
 from jumpnav.errors import ParameterError, SolveError
-from jumpnav.robot.params import LEGS, RobotParams
+from jumpnav.robot.params import RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex
 
@@ -104,7 +104,7 @@ class WalkingSettings:
         turn_gain, turn_tolerance_rad: turning in place to a commanded stop yaw.
         foothold_every_ticks: how often (control ticks) footholds are recomputed during a swing.
         trim_gain_per_s, trim_max: integral action on roll, pitch [rad] and height [m] errors,
-            added to the MPC reference (limited to trim_max).
+            added to the MPC reference (limited to trim_max); walking only, reset on standing.
         fall: fall criteria.
     """
 
@@ -371,6 +371,7 @@ class WalkingController:
     # ---- locomotion -------------------------------------------------------------------
     def _enter_stand(self, x: BodyState, t: float) -> None:
         self._mode = "stand"
+        self._trim[:] = 0.0  # the walking trims would tilt the standing body, then unwind slowly
         self._gait = self.standing_gait
         self._p_des = x.p_com[:2].copy()
         self._yaw_des = self._yaw_unwrapped if self._stop_yaw is None else self._stop_yaw
@@ -491,8 +492,9 @@ class WalkingController:
         x0 = np.concatenate([[x.rpy[0], x.rpy[1], self._yaw_unwrapped], x.p_com, x.omega_world, x.v_com, [1.0]])
         # slow integral action on height and level (model mismatch: leg dynamics, contact softness)
         ki, lim = self.s.trim_gain_per_s * s.dt_s, self.s.trim_max
-        self._trim += np.clip(ki * (np.array([0.0, 0.0, self.com_height_m]) - x0[[0, 1, 5]]), -1e-3, 1e-3)
-        self._trim = np.clip(self._trim, -lim, lim)
+        if self._mode == "walk":  # four feet down hold level and height without it
+            self._trim += np.clip(ki * (np.array([0.0, 0.0, self.com_height_m]) - x0[[0, 1, 5]]), -1e-3, 1e-3)
+            self._trim = np.clip(self._trim, -lim, lim)
         ref = reference_trajectory(x0, np.append(self._p_des, 0.0), self._yaw_des, v_world, yaw_rate,
                                    self.com_height_m + self._trim[2], s.horizon, s.dt_s)
         ref[:, 0:2] += self._trim[0:2]
