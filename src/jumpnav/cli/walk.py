@@ -83,7 +83,7 @@ def _walk(args) -> int:
         info(f"walking {args.duration:g} s ({cmd_desc}), payload {params.payload.mass_kg:g} kg ...")
     wall0 = time.perf_counter()
     log = simulate_walk(params, command, args.duration, start="lying" if args.lying else "stand",
-                        stand_first_s=0.5, frame_cb=frame_cb)
+                        stand_first_s=2.5 if args.lying else 0.5, frame_cb=frame_cb)
     wall = time.perf_counter() - wall0
     if log.t.size and log.t[-1] >= STEADY_AFTER_S:
         err = log.rms_errors(STEADY_AFTER_S)
@@ -147,7 +147,7 @@ def _plot(log, path: Path, title: str, result: dict) -> None:
         k = 300
         if log.t.size > k:
             avg = np.convolve(log.measured[:, i], np.ones(k) / k, mode="valid")
-            ax.plot(log.t[k - 1:], avg, color="tab:green", lw=1.6, label="measured, 0.3 s mean")
+            ax.plot(log.t[k // 2:k // 2 + avg.size], avg, color="tab:green", lw=1.6, label="measured, 0.3 s centred mean")
         ax.plot(log.t, log.cmd[:, i], color="black", lw=1.6, ls="--", label="commanded")
         ax.set_ylabel(lab)
         ax.axvspan(0, STEADY_AFTER_S, color="0.9", zorder=0)
