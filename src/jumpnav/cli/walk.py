@@ -56,6 +56,11 @@ def _walk(args) -> int:
         raise ParameterError(f"--plot must be a .png file, got {str(args.plot)!r}")
     if args.random and (args.vx != 0.5 or args.vy != 0.0 or args.yaw_rate != 0.0):
         raise ParameterError("--random draws its own commands; do not combine it with --vx/--vy/--yaw-rate")
+    if args.video is not None:
+        from jumpnav.sim.render import renderer_available
+        why = renderer_available()
+        if why is not None:
+            raise ParameterError(f"--video needs an offscreen renderer, none available here: {why}")
     params = robot_params(args)
     if args.random:
         command = random_commands(args.seed, duration_s=args.duration)

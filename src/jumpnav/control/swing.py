@@ -27,7 +27,7 @@ class SwingSettings:
 
     apex_m: float = 0.07
     touchdown_depth_m: float = 0.01
-    xy_fraction: float = 0.85
+    xy_fraction: float = 0.95
     k_velocity: float = 0.03
     max_offset_m: float = 0.25
     kp_xy: float = 1000.0

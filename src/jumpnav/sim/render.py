@@ -48,3 +48,15 @@ class OffscreenRenderer:
     def close(self) -> None:
         self._ctx.free()
         self._gl.free()
+
+
+def renderer_available() -> str | None:
+    """None if an offscreen EGL context can be made here, else the reason it cannot."""
+    try:
+        from mujoco.egl import GLContext
+        ctx = GLContext(16, 16)
+        ctx.make_current()
+        ctx.free()
+    except Exception as e:
+        return str(e) or type(e).__name__
+    return None
