@@ -41,3 +41,18 @@ def test_raibert_foothold_leads_the_hip_and_is_clamped():
     np.testing.assert_allclose(f[0], raibert_foothold(hips[0], v, v, 0.0, 0.15, 0.29, 0.015, st))
     fast = raibert_footholds(hips, np.array([9.0, 0, 0]), np.zeros(3), 0.0, 0.15, 0.29, 0.015, st)
     assert np.all(np.abs(fast[:, 0] - hips[:, 0]) <= st.max_offset_m + 1e-12)
+
+
+def test_xy_fraction_grows_with_speed_and_bad_settings_are_refused():
+    import pytest
+
+    from jumpnav.errors import ParameterError
+    st = SwingSettings()
+    assert st.xy_fraction_at(0.0) == st.xy_fraction
+    assert st.xy_fraction_at(5.0) == st.xy_fraction_fast
+    mid = st.xy_fraction_at(0.5 * (st.slow_speed_m_s + st.fast_speed_m_s))
+    assert mid == pytest.approx(0.5 * (st.xy_fraction + st.xy_fraction_fast))
+    with pytest.raises(ParameterError, match="xy_fraction_fast"):
+        SwingSettings(xy_fraction_fast=1.2)
+    with pytest.raises(ParameterError, match="slow_speed"):
+        SwingSettings(slow_speed_m_s=3.0)

@@ -23,11 +23,15 @@ from jumpnav.robot.params import GRAVITY_M_S2
 
 @dataclass(frozen=True)
 class SwingSettings:
-    """Swing apex height [m], Raibert gains, foothold clamp [m], Cartesian PD gains [N/m, N s/m]."""
+    """Swing apex height [m], Raibert gains, foothold clamp [m], Cartesian PD gains [N/m, N s/m],
+    touchdown shaping (depth below the ground [m], share of the swing for the horizontal motion)."""
 
     apex_m: float = 0.07
     touchdown_depth_m: float = 0.01
-    xy_fraction: float = 0.95
+    xy_fraction: float = 0.85
+    xy_fraction_fast: float = 0.95
+    slow_speed_m_s: float = 1.0
+    fast_speed_m_s: float = 2.0
     k_velocity: float = 0.03
     max_offset_m: float = 0.25
     kp_xy: float = 1000.0
@@ -41,10 +45,23 @@ class SwingSettings:
                 raise ParameterError(f"SwingSettings.{name} must be finite and > 0, got {v!r}")
         if not (0.0 <= self.touchdown_depth_m < 0.05):
             raise ParameterError(f"SwingSettings.touchdown_depth_m must be in [0, 0.05) m, got {self.touchdown_depth_m!r}")
-        if not (0.5 <= self.xy_fraction <= 1.0):
-            raise ParameterError(f"SwingSettings.xy_fraction must be in [0.5, 1], got {self.xy_fraction!r}")
+        for name in ("xy_fraction", "xy_fraction_fast"):
+            v = getattr(self, name)
+            if not (0.5 <= v <= 1.0):
+                raise ParameterError(f"SwingSettings.{name} must be in [0.5, 1], got {v!r}")
+        if not (0.0 <= self.slow_speed_m_s < self.fast_speed_m_s):
+            raise ParameterError("SwingSettings needs 0 <= slow_speed_m_s < fast_speed_m_s, got "
+                                 f"{self.slow_speed_m_s!r}, {self.fast_speed_m_s!r}")
         if not np.isfinite(self.k_velocity) or self.k_velocity < 0:
             raise ParameterError(f"SwingSettings.k_velocity must be finite and >= 0, got {self.k_velocity!r}")
+
+    def xy_fraction_at(self, speed_m_s: float) -> float:
+        """Share of the swing used for the horizontal motion at a body speed [m/s]: xy_fraction
+        up to slow_speed_m_s, rising linearly to xy_fraction_fast at fast_speed_m_s (a fast foot
+        needs the whole swing to get ahead; a slow one lands better straight down)."""
+        a = (speed_m_s - self.slow_speed_m_s) / (self.fast_speed_m_s - self.slow_speed_m_s)
+        a = min(1.0, max(0.0, a))
+        return self.xy_fraction + a * (self.xy_fraction_fast - self.xy_fraction)
 
     def kp(self) -> np.ndarray:
         return np.array([self.kp_xy, self.kp_xy, self.kp_z])

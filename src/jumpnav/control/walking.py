@@ -467,7 +467,8 @@ class WalkingController:
         f_leg += s.stance_kd * (v_still_b - v_b)
         if np.any(swinging):
             p_w, v_w = swing_points(self._swing_p0[swinging], self._foothold[swinging], s.swing.apex_m,
-                                    swing_phase[swinging], max(swing_s, 1e-3), s.swing.xy_fraction,
+                                    swing_phase[swinging], max(swing_s, 1e-3),
+                                    s.swing.xy_fraction_at(math.hypot(self._cmd_filt[0], self._cmd_filt[1])),
                                     s.swing.touchdown_depth_m)
             p_des_b = (p_w - x.p_origin) @ x.R
             v_des_b = (v_w - x.v_origin) @ x.R - _cross_rows(x.omega_body, p_des_b)
