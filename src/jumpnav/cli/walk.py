@@ -56,6 +56,11 @@ def _walk(args) -> int:
         raise ParameterError(f"--plot must be a .png file, got {str(args.plot)!r}")
     if args.random and (args.vx != 0.5 or args.vy != 0.0 or args.yaw_rate != 0.0):
         raise ParameterError("--random draws its own commands; do not combine it with --vx/--vy/--yaw-rate")
+    if args.video is not None:
+        from jumpnav.sim.render import renderer_available
+        why = renderer_available()
+        if why is not None:
+            raise ParameterError(f"--video needs an offscreen renderer, none available here: {why}")
     params = robot_params(args)
     if args.random:
         command = random_commands(args.seed, duration_s=args.duration)
@@ -83,7 +88,7 @@ def _walk(args) -> int:
         info(f"walking {args.duration:g} s ({cmd_desc}), payload {params.payload.mass_kg:g} kg ...")
     wall0 = time.perf_counter()
     log = simulate_walk(params, command, args.duration, start="lying" if args.lying else "stand",
-                        stand_first_s=0.5, frame_cb=frame_cb)
+                        stand_first_s=2.5 if args.lying else 0.5, frame_cb=frame_cb)
     wall = time.perf_counter() - wall0
     if log.t.size and log.t[-1] >= STEADY_AFTER_S:
         err = log.rms_errors(STEADY_AFTER_S)
@@ -147,7 +152,7 @@ def _plot(log, path: Path, title: str, result: dict) -> None:
         k = 300
         if log.t.size > k:
             avg = np.convolve(log.measured[:, i], np.ones(k) / k, mode="valid")
-            ax.plot(log.t[k - 1:], avg, color="tab:green", lw=1.6, label="measured, 0.3 s mean")
+            ax.plot(log.t[k // 2:k // 2 + avg.size], avg, color="tab:green", lw=1.6, label="measured, 0.3 s centred mean")
         ax.plot(log.t, log.cmd[:, i], color="black", lw=1.6, ls="--", label="commanded")
         ax.set_ylabel(lab)
         ax.axvspan(0, STEADY_AFTER_S, color="0.9", zorder=0)

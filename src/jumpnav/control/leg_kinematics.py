@@ -16,6 +16,7 @@ abad joint (:func:`foot_in_leg_frame`). Tests check both against MuJoCo's sites 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -124,3 +125,40 @@ def inverse_kinematics(geo: LegGeometry3D, p_leg: np.ndarray) -> np.ndarray:
     # foot = -(l1 s1 + l2 s12), -(l1 c1 + l2 c12): angle of (-x, -z) is q1 + atan2(l2 s2, l1 + l2 c2)
     q1 = np.arctan2(-px, -zp) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
     return np.array([q0, q1, q2])
+
+
+class FourLegs:
+    """Vectorized forward kinematics of the four legs (FL, FR, RL, RR) at once, for the 1 kHz loop.
+
+    Same formulas as :func:`foot_position` and :func:`foot_jacobian`; a test checks they agree.
+    """
+
+    def __init__(self, params: RobotParams):
+        legs = [LegGeometry3D.from_params(params, leg) for leg in LEGS]
+        self.abad_m = np.array([g.abad_m for g in legs])            # (4, 3)
+        self.abad_link_m = np.array([g.abad_link_m for g in legs])  # (4,)
+        self.l1 = legs[0].hip_link_m
+        self.l2 = legs[0].knee_link_m
+        self._abad = self.abad_m.tolist()
+        self._ylink = self.abad_link_m.tolist()
+
+    def kinematics(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Foot positions in the body frame (4, 3) [m] and Jacobians (4, 3, 3) for q (4, 3).
+
+        Plain floats in a loop: for four legs this is faster than numpy's per-call overhead.
+        """
+        l1, l2 = self.l1, self.l2
+        sin, cos = math.sin, math.cos
+        P, J = [], []
+        for (q0, q1, q2), (ax, ay, az), y in zip(q.tolist(), self._abad, self._ylink):
+            q12 = q1 + q2
+            s1, c1, s12, c12, s0, c0 = sin(q1), cos(q1), sin(q12), cos(q12), sin(q0), cos(q0)
+            dz1 = l1 * s1 + l2 * s12
+            dz2 = l2 * s12
+            x = -dz1
+            z = -(l1 * c1 + l2 * c12)
+            P.append((ax + x, ay + c0 * y - s0 * z, az + s0 * y + c0 * z))
+            J.append(((0.0, z, -l2 * c12),
+                      (-s0 * y - c0 * z, -s0 * dz1, -s0 * dz2),
+                      (c0 * y - s0 * z, c0 * dz1, c0 * dz2)))
+        return np.array(P), np.array(J)

@@ -76,8 +76,8 @@ class MpcSettings:
     mu: float = 0.4
     f_min_n: float = 0.0
     f_max_n: float = 120.0
-    eps_abs: float = 1e-4
-    eps_rel: float = 1e-4
+    eps_abs: float = 1e-3
+    eps_rel: float = 1e-3
     max_iter: int = 400
     weights: MpcWeights = field(default_factory=MpcWeights)
 
@@ -273,7 +273,7 @@ class ConvexMpc:
             self._solver.update(q=qp.q, l=qp.l, u=qp.u, Ax=qp.A.data)
             if self._last_z is not None:
                 self._solver.warm_start(x=self._last_z)
-        res = self._solver.solve()
+        res = self._solver.solve(raise_error=False)
         status = res.info.status_val
         ok = status in (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE,
                         osqp.SolverStatus.OSQP_MAX_ITER_REACHED)

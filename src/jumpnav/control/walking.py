@@ -30,12 +30,12 @@ import numpy as np
 
 from jumpnav.control.fall import FallCriteria, fall_reason
 from jumpnav.control.gait import Gait, standing, trot
-from jumpnav.control.leg_kinematics import all_legs, foot_jacobian, foot_position, inverse_kinematics
+from jumpnav.control.leg_kinematics import FourLegs, all_legs, foot_jacobian, inverse_kinematics
 from jumpnav.control.mpc import ConvexMpc, MpcSettings, reference_trajectory
-from jumpnav.control.srb_model import NX, SrbDynamics, rigid_body, rz
-from jumpnav.control.swing import SwingSettings, cartesian_pd, raibert_foothold, swing_point
+from jumpnav.control.srb_model import SrbDynamics, rigid_body, rz
+from jumpnav.control.swing import SwingSettings, raibert_footholds, swing_points
 from jumpnav.errors import ParameterError, SolveError
-from jumpnav.robot.params import LEGS, RobotParams
+from jumpnav.robot.params import RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex
 
@@ -68,7 +68,7 @@ class VelocityCommand:
 class CommandLimits:
     """Largest commands the walking controller accepts [m/s, rad/s]; beyond them it clips and warns."""
 
-    vx_forward_m_s: float = 1.5
+    vx_forward_m_s: float = 2.0
     vx_backward_m_s: float = 0.8
     vy_m_s: float = 0.5
     yaw_rate_rad_s: float = 2.0
@@ -102,8 +102,9 @@ class WalkingSettings:
         standup_fold_s, standup_rise_s: stand-up phase durations [s]; standup_kp, standup_kd: joint PD.
         settle_speed_m_s, settle_rate_rad_s, settle_time_s: "standing still" thresholds.
         turn_gain, turn_tolerance_rad: turning in place to a commanded stop yaw.
+        foothold_every_ticks: how often (control ticks) footholds are recomputed during a swing.
         trim_gain_per_s, trim_max: integral action on roll, pitch [rad] and height [m] errors,
-            added to the MPC reference (limited to trim_max).
+            added to the MPC reference (limited to trim_max); walking only, reset on standing.
         fall: fall criteria.
     """
 
@@ -115,6 +116,7 @@ class WalkingSettings:
     stance_kd: float = 5.0
     joint_kd: float = 0.1
     leg_bias_compensation: bool = True
+    foothold_every_ticks: int = 5
     trim_gain_per_s: float = 2.0
     trim_max: float = 0.04
     position_lead_max_m: float = 0.1
@@ -161,8 +163,17 @@ class BodyState:
 
 def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
     """ZYX Euler angles (roll, pitch, yaw) [rad] of a rotation matrix."""
-    return np.array([math.atan2(R[2, 1], R[2, 2]), -math.asin(max(-1.0, min(1.0, R[2, 0]))),
-                     math.atan2(R[1, 0], R[0, 0])])
+    (r00, _, _), (r10, _, _), (r20, r21, r22) = R.tolist()
+    return np.array([math.atan2(r21, r22), -math.asin(max(-1.0, min(1.0, r20))), math.atan2(r10, r00)])
+
+
+def _cross_rows(w: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """w x p for one vector w and rows p (n, 3)."""
+    out = np.empty_like(p)
+    out[:, 0] = w[1] * p[:, 2] - w[2] * p[:, 1]
+    out[:, 1] = w[2] * p[:, 0] - w[0] * p[:, 2]
+    out[:, 2] = w[0] * p[:, 1] - w[1] * p[:, 0]
+    return out
 
 
 def wrap_angle(a: float) -> float:
@@ -179,6 +190,8 @@ class WalkingController:
         self.idx = RobotIndex.from_model(model)
         self.limiter = TorqueLimiter(params)
         self.legs = all_legs(params)
+        self.four = FourLegs(params)
+        self._kp_swing = self.s.swing.kp()
         self.body = rigid_body(params)
         self.mpc = ConvexMpc(SrbDynamics(self.body), self.s.mpc)
         self.trot: Gait = trot(self.s.gait_segments)
@@ -195,6 +208,9 @@ class WalkingController:
         self.last_solution = None
         self._mode = "stand"
         self._initialized = False
+        self._last_cmd_in = None
+        self._last_cmd = VelocityCommand()
+        self._last_clip_msgs: list[str] = []
 
     # ---- public API -------------------------------------------------------------------
     @property
@@ -227,6 +243,7 @@ class WalkingController:
         self._was_swing = np.zeros(4, dtype=bool)
         self._still_since: float | None = None
         self._trim = np.zeros(3)
+        self._foothold_ticks = 0
         self._t = t
         self.fall: str | None = None
         low = x.p_origin[2] < 0.75 * self.params.standing_height_m()
@@ -268,10 +285,14 @@ class WalkingController:
             raise ParameterError(f"cmd must be a VelocityCommand, got {type(cmd).__name__}")
         if not math.isfinite(t):
             raise ParameterError(f"time must be finite, got {t!r}")
-        cmd, msgs = self.s.limits.clip(cmd)
-        if msgs and msgs != getattr(self, "_last_clip_msgs", None):
-            warnings.warn("; ".join(msgs), CommandClippedWarning, stacklevel=2)
-        self._last_clip_msgs = msgs
+        if cmd is not self._last_cmd_in:
+            self._last_cmd_in = cmd
+            clipped, msgs = self.s.limits.clip(cmd)
+            if msgs and msgs != self._last_clip_msgs:
+                warnings.warn("; ".join(msgs), CommandClippedWarning, stacklevel=2)
+            self._last_clip_msgs = msgs
+            self._last_cmd = clipped
+        cmd = self._last_cmd
         dt = max(0.0, t - self._t)
         self._t = t
         x = self.read_state(data)
@@ -292,14 +313,16 @@ class WalkingController:
         """Body pose and twist from the simulator (no estimator), joints by name."""
         i = self.idx
         R = data.xmat[i.trunk_body].reshape(3, 3).copy()
-        p_o = data.qpos[i.root_qpos_adr:i.root_qpos_adr + 3].copy()
-        v_o = data.qvel[i.root_dof_adr:i.root_dof_adr + 3].copy()
-        w_b = data.qvel[i.root_dof_adr + 3:i.root_dof_adr + 6].copy()
+        a, b = i.root_qpos_adr, i.root_dof_adr
+        p_o = data.qpos[a:a + 3].copy()
+        v = data.qvel[b:b + 6]
+        v_o, w_b = v[:3].copy(), v[3:].copy()
         w_w = R @ w_b
         c = R @ self.body.com_offset_m
+        wc = (w_w[1] * c[2] - w_w[2] * c[1], w_w[2] * c[0] - w_w[0] * c[2], w_w[0] * c[1] - w_w[1] * c[0])
         return BodyState(R=R, rpy=rpy_from_rotation(R), p_origin=p_o, v_origin=v_o, omega_world=w_w, omega_body=w_b,
-                         p_com=p_o + c, v_com=v_o + np.cross(w_w, c), q=data.qpos[i.qpos_adr].reshape(4, 3).copy(),
-                         qd=data.qvel[i.dof_adr].reshape(4, 3).copy())
+                         p_com=p_o + c, v_com=v_o + wc, q=data.qpos[i.qpos_adr].reshape(4, 3),
+                         qd=data.qvel[i.dof_adr].reshape(4, 3))
 
     def _update_yaw(self, x: BodyState) -> None:
         d = wrap_angle(float(x.rpy[2]) - self._yaw_raw_prev)
@@ -348,6 +371,7 @@ class WalkingController:
     # ---- locomotion -------------------------------------------------------------------
     def _enter_stand(self, x: BodyState, t: float) -> None:
         self._mode = "stand"
+        self._trim[:] = 0.0  # the walking trims would tilt the standing body, then unwind slowly
         self._gait = self.standing_gait
         self._p_des = x.p_com[:2].copy()
         self._yaw_des = self._yaw_unwrapped if self._stop_yaw is None else self._stop_yaw
@@ -408,43 +432,48 @@ class WalkingController:
             v_world = np.zeros(3)
         yaw_rate = self._cmd_filt[2] if self._mode == "walk" else 0.0
         sub = min(max(step_f - step, 0.0), 1.0)
-        contact = self._gait.contact(step)
         swing_phase = self._gait.swing_phase(step, sub)
-        feet_b = np.array([foot_position(g, x.q[i]) for i, g in enumerate(self.legs.values())])
+        swinging = swing_phase >= 0
+        feet_b, J = self.four.kinematics(x.q)
         feet_w = x.p_origin + feet_b @ x.R.T
-        # footholds of swinging legs
+        # footholds of swinging legs (hip predicted at touchdown + Raibert offset)
         swing_s = s.mpc.dt_s * (n_seg - self._gait.durations[0]) if self._gait is self.trot else 0.0
         stance_s = s.mpc.dt_s * self._gait.durations[0]
-        for i in range(4):
-            if swing_phase[i] >= 0:
-                if not self._was_swing[i]:
-                    self._swing_p0[i] = feet_w[i]
-                t_rem = (1.0 - swing_phase[i]) * swing_s
-                yaw_td = self._yaw_unwrapped + yaw_rate * t_rem
-                shoulder = rz(-yaw_rate * stance_s / 2) @ self.shoulders_b[i]
-                hip_td = x.p_com + v_world * t_rem + rz(yaw_td) @ shoulder
-                hip_td[:2] += (rz(yaw_td) @ (-self.body.com_offset_m))[:2]
-                self._foothold[i] = raibert_foothold(hip_td, x.v_com, v_world, yaw_rate, stance_s, self.com_height_m,
-                                                     self.foot_z_m, s.swing)
-            self._was_swing[i] = swing_phase[i] >= 0
+        lifted = swinging & ~self._was_swing
+        self._swing_p0[lifted] = feet_w[lifted]
+        # footholds move slowly: refreshed at liftoff, at every MPC step and every few ticks between
+        self._foothold_ticks += 1
+        if np.any(swinging) and (new_step or np.any(lifted) or self._foothold_ticks >= self.s.foothold_every_ticks):
+            self._foothold_ticks = 0
+            t_rem = (1.0 - swing_phase) * swing_s                           # (4,)
+            yaw_td = self._yaw_unwrapped + yaw_rate * t_rem
+            c, sn = np.cos(yaw_td), np.sin(yaw_td)
+            sh = self.shoulders_b @ rz(-yaw_rate * stance_s / 2).T - self.body.com_offset_m
+            hip_td = x.p_com + np.outer(t_rem, v_world)
+            hip_td[:, 0] += c * sh[:, 0] - sn * sh[:, 1]
+            hip_td[:, 1] += sn * sh[:, 0] + c * sh[:, 1]
+            fh = raibert_footholds(hip_td, x.v_com, v_world, yaw_rate, stance_s, self.com_height_m, self.foot_z_m,
+                                   s.swing)
+            self._foothold[swinging] = fh[swinging]
+        self._was_swing = swinging
         if new_step:
             self._mpc_step = step
             self._solve_mpc(x, step, v_world, yaw_rate, feet_w)
-        tau = np.zeros((4, 3))
-        for i, g in enumerate(self.legs.values()):
-            J = foot_jacobian(g, x.q[i])
-            v_b = J @ x.qd[i]
-            if swing_phase[i] >= 0:
-                p_w, v_w = swing_point(self._swing_p0[i], self._foothold[i], s.swing.apex_m, swing_phase[i], swing_s,
-                                       s.swing.xy_fraction, s.swing.touchdown_depth_m)
-                p_des_b = x.R.T @ (p_w - x.p_origin)
-                v_des_b = x.R.T @ (v_w - x.v_origin) - np.cross(x.omega_body, p_des_b)
-                tau[i] = cartesian_pd(J, feet_b[i], v_b, p_des_b, v_des_b, s.swing.kp(), s.swing.kd)
-            else:
-                f_b = x.R.T @ (-self._forces[i])
-                v_des_b = -x.R.T @ x.v_origin - np.cross(x.omega_body, feet_b[i])
-                tau[i] = J.T @ (f_b + s.stance_kd * (v_des_b - v_b))
-            tau[i] -= s.joint_kd * x.qd[i]
+        v_b = np.einsum("lij,lj->li", J, x.qd)
+        RT = x.R.T
+        # stance: push with the MPC force, damp foot motion relative to the ground
+        f_leg = -self._forces @ x.R                                          # rows: R^T (-f)
+        v_still_b = -(RT @ x.v_origin) - _cross_rows(x.omega_body, feet_b)
+        f_leg += s.stance_kd * (v_still_b - v_b)
+        if np.any(swinging):
+            p_w, v_w = swing_points(self._swing_p0[swinging], self._foothold[swinging], s.swing.apex_m,
+                                    swing_phase[swinging], max(swing_s, 1e-3),
+                                    s.swing.xy_fraction_at(math.hypot(self._cmd_filt[0], self._cmd_filt[1])),
+                                    s.swing.touchdown_depth_m)
+            p_des_b = (p_w - x.p_origin) @ x.R
+            v_des_b = (v_w - x.v_origin) @ x.R - _cross_rows(x.omega_body, p_des_b)
+            f_leg[swinging] = self._kp_swing * (p_des_b - feet_b[swinging]) + s.swing.kd * (v_des_b - v_b[swinging])
+        tau = np.einsum("lji,lj->li", J, f_leg) - s.joint_kd * x.qd
         return tau.ravel()
 
     def _ready_to_stand(self, x: BodyState) -> bool:
@@ -464,8 +493,9 @@ class WalkingController:
         x0 = np.concatenate([[x.rpy[0], x.rpy[1], self._yaw_unwrapped], x.p_com, x.omega_world, x.v_com, [1.0]])
         # slow integral action on height and level (model mismatch: leg dynamics, contact softness)
         ki, lim = self.s.trim_gain_per_s * s.dt_s, self.s.trim_max
-        self._trim += np.clip(ki * (np.array([0.0, 0.0, self.com_height_m]) - x0[[0, 1, 5]]), -1e-3, 1e-3)
-        self._trim = np.clip(self._trim, -lim, lim)
+        if self._mode == "walk":  # four feet down hold level and height without it
+            self._trim += np.clip(ki * (np.array([0.0, 0.0, self.com_height_m]) - x0[[0, 1, 5]]), -1e-3, 1e-3)
+            self._trim = np.clip(self._trim, -lim, lim)
         ref = reference_trajectory(x0, np.append(self._p_des, 0.0), self._yaw_des, v_world, yaw_rate,
                                    self.com_height_m + self._trim[2], s.horizon, s.dt_s)
         ref[:, 0:2] += self._trim[0:2]
