@@ -8,8 +8,8 @@ joints are held at zero with their own gains throughout.
 
 Defaults started from the published Mini Cheetah playback (MIT Cheetah-Software jump
 controllers: Kp 10, Kd 1 during the jump, Kp 20-25, Kd 1.5-2 on landing) and were tuned in
-MuJoCo (docs/jump_control.md): stiffer stance phases (Kp 60), trunk-pitch feedback in the
-rear-feet phase, and the "absorb" landing. :func:`paper_gains` gives the paper's controller
+MuJoCo (docs/jump_control.md): Kp 20 / Kd 1 in the stance phases, trunk-pitch feedback in
+the rear-feet phase, joint-friction compensation, and the "absorb" landing. :func:`paper_gains` gives the paper's controller
 (eq. 18 only, the plan's landing, lambda 0.5) for comparison.
 """
 
@@ -73,10 +73,14 @@ class JumpGains:
             landing_start to landing_end, the feed-forward blended from lambda x the plan's
             touchdown torque to the standing pose's static torques).
         landing_s: duration of the "absorb" landing [s].
+        friction_compensation: add the joints' dry friction and viscous damping (from the
+            robot parameters) along the desired joint speed to the feed-forward torque of the
+            jump; the planar plan has no joint friction, and in the flight and the swing of the
+            lifted legs its torques are as small as that friction (0.2 N m per joint).
     """
 
-    all_feet: PhaseGains = field(default_factory=lambda: PhaseGains(60.0, 2.0, 60.0, 2.0))
-    rear_feet: PhaseGains = field(default_factory=lambda: PhaseGains(60.0, 2.0, 60.0, 2.0))
+    all_feet: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
+    rear_feet: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
     flight: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
     landing_start: PhaseGains = field(default_factory=lambda: PhaseGains(60.0, 3.0, 60.0, 3.0))
     landing_end: PhaseGains = field(default_factory=lambda: PhaseGains(80.0, 3.0, 80.0, 3.0))
@@ -88,10 +92,11 @@ class JumpGains:
     crouch_s: float = 0.5
     settle_s: float = 0.2
     stand_blend_s: float = 0.4
-    pitch_kp: float = 200.0
-    pitch_kd: float = 5.0
+    pitch_kp: float = 100.0
+    pitch_kd: float = 0.0
     landing_mode: str = "absorb"
     landing_s: float = 0.4
+    friction_compensation: bool = True
 
     def __post_init__(self):
         for name in ("all_feet", "rear_feet", "flight", "landing_start", "landing_end", "stand"):
@@ -124,4 +129,4 @@ def paper_gains() -> JumpGains:
     return JumpGains(all_feet=PhaseGains(10.0, 1.0, 10.0, 1.0), rear_feet=PhaseGains(10.0, 1.0, 10.0, 1.0),
                      flight=PhaseGains(10.0, 1.0, 10.0, 1.0), landing_start=PhaseGains(20.0, 1.5, 20.0, 1.5),
                      landing_end=PhaseGains(25.0, 2.0, 25.0, 2.0), landing_ff_scale=0.5, pitch_kp=0.0,
-                     pitch_kd=0.0, landing_mode="plan")
+                     pitch_kd=0.0, landing_mode="plan", friction_compensation=False)
