@@ -37,7 +37,7 @@ from jumpnav.behavior.nav_maps import (LOW, TALL, ClassifyConfig, NavMaps, Senso
                                        window_cells)
 from jumpnav.behavior.obstacles import obstacle_ahead
 from jumpnav.behavior.state_machine import Mode, ObstacleAhead, Phase, StateMachine, StateMachineConfig
-from jumpnav.control.fall import fall_reason
+from jumpnav.control.fall import FallCriteria, fall_reason
 from jumpnav.control.jump_controller import STAGES, JumpController
 from jumpnav.control.jump_gains import JumpGains
 from jumpnav.control.jump_reference import load_reference
@@ -55,6 +55,7 @@ from jumpnav.world import World, obstacle_geom_ids, world_params, world_scene_mj
 
 CONTROL_DT_S = 0.001  # control step [s] (1 kHz)
 LOG_DT_S = 0.01  # log.npz sample period [s]
+JUMP_FALL = FallCriteria(min_height_m=0.06)  # fall criteria while jumping (trunk at 6 cm: on the floor)
 JUMP_LOG_FIELDS = ("t_s", "stage", "q", "qd", "q_des", "qd_des", "tau_ff", "tau_cmd", "tau", "base", "roll_pitch_deg")
 
 
@@ -416,7 +417,10 @@ class Navigator:
                 if decision.phase == Phase.WALK and jumps > 0 and "d_after" not in snap_labels and len(path):
                     self._snap(snapshots, snap_labels, "d_after", t, pose, classes, maps, path, local_plan, decision)
                 # stop conditions
-                fall = fall_reason(float(pos[2]), R) if self.walking.mode != "standup" else None
+                # in a jump the trunk crouches low on purpose (take-off, landing): there only the tilt
+                # and a trunk on the floor count as a fall
+                crit = JUMP_FALL if decision.mode == Mode.JUMP else FallCriteria()
+                fall = fall_reason(float(pos[2]), R, crit) if self.walking.mode != "standup" else None
                 if fall is not None:
                     falls += 1
                     reason = f"fell: {fall}"
