@@ -42,7 +42,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--world", type=Path, help=f"world file (default worlds/{PAPER_ROOM})")
     p.add_argument("--sensor-noise", action="store_true",
                    help="cameras with their default noise and drift (default: noise-free, see docs/navigation.md)")
-    p.add_argument("--video", action="store_true", help="also render demo.mp4 / demo.gif when a renderer exists")
+    p.add_argument("--video", action="store_true", help="also render demo.mp4 when a renderer exists")
     p.add_argument("--jump-cache", type=Path, metavar="DIR", help="folder of verified jumps")
     p.set_defaults(func=_demo)
 
@@ -57,7 +57,7 @@ def _demo(args) -> int:
     check_world(world, world_params(world, params))
     video = None
     if args.video:
-        video = args.out / "demo.gif"
+        video = args.out / "demo.mp4"
     summary = run_world(world, params, args.out, video=video, perfect_sensing=not args.sensor_noise,
                         cache=args.jump_cache)
     (args.out / "summary.json").write_text(json.dumps(summary, indent=2))
