@@ -39,6 +39,7 @@ from jumpnav.behavior.obstacles import obstacle_ahead
 from jumpnav.behavior.state_machine import Mode, ObstacleAhead, Phase, StateMachine, StateMachineConfig
 from jumpnav.control.fall import FallCriteria, fall_reason
 from jumpnav.control.jump_controller import STAGES, JumpController
+from jumpnav.control.joint_pd import joint_pd
 from jumpnav.control.jump_gains import JumpGains
 from jumpnav.control.jump_reference import load_reference
 from jumpnav.control.walking import VelocityCommand, WalkingController, rpy_from_rotation
@@ -48,13 +49,15 @@ from jumpnav.planning.local_planner import LocalPlanner, LocalPlannerConfig
 from jumpnav.robot.params import RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex
-from jumpnav.sim.jump_sim import JumpLog
-from jumpnav.robot.mjcf import load
+from jumpnav.sim.jump_sim import STAND_KD, STAND_KP, JumpLog
+from jumpnav.robot.mjcf import home_qpos, load
 from jumpnav.sim.jump_scene import CONTACT_TIMECONST_S
 from jumpnav.world import World, obstacle_geom_ids, world_params, world_scene_mjcf
 
 CONTROL_DT_S = 0.001  # control step [s] (1 kHz)
 LOG_DT_S = 0.01  # log.npz sample period [s]
+UNSEEN_GROW_CELLS = 2  # unknown cells this close to a tall cell count as tall for planning [cells]
+PRE_JUMP_PD_S = 0.5  # joint-PD stand at the standing pose before the jump controller starts [s]
 JUMP_FALL = FallCriteria(min_height_m=0.06)  # fall criteria while jumping (trunk at 6 cm: on the floor)
 JUMP_LOG_FIELDS = ("t_s", "stage", "q", "qd", "q_des", "qd_des", "tau_ff", "tau_cmd", "tau", "base", "roll_pitch_deg")
 
@@ -225,6 +228,14 @@ class Navigator:
     def _occupancy(self, maps: NavMaps) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         classes = classify(maps, self.cfg.classify, self.banned)
         occupied = classes == TALL
+        # unseen cells right next to a tall obstacle are taken as more of it (the far side of a
+        # box the camera has not seen yet): the path keeps its distance from its hidden corners
+        # (not around a window, whose far side the sill shadows)
+        ring = np.ones((3, 3), bool)
+        near_tall = ndimage.binary_dilation(occupied, structure=ring, iterations=UNSEEN_GROW_CELLS)
+        near_window = ndimage.binary_dilation(window_cells(maps, classes), structure=ring,
+                                              iterations=UNSEEN_GROW_CELLS + 1)
+        occupied = occupied | (near_tall & ~maps.known & ~near_window)
         # the world's edge: a ring outside the bounds is occupied (the grid covers the bounds)
         occ = np.pad(occupied, 1, constant_values=True)
         # the inflation is relaxed only next to window sills (low cells with a bar seen above)
@@ -255,10 +266,12 @@ class Navigator:
         cmd = VelocityCommand()
         decision = None
         jc: JumpController | None = None
+        jump_t0 = 0.0
         jump_logs: list[dict] = []
         jump_started_t = None
         jumps, falls = 0, 0
         contacts, contact_pairs = 0, set()
+        pair_steps: dict = {}
         fall = None
         reason = ""
         reached = False
@@ -378,9 +391,19 @@ class Navigator:
                     if decision.phase == Phase.JUMP:
                         entry = decision.jump
                         jc = JumpController(self.params, self._reference(entry), JumpGains())
-                        jc.start(t, data)
+                        q_now = data.qpos[idx.qpos_adr]
+                        dq = np.abs(q_now - home_qpos(self.params)[7:])
+                        self._event(t, f"jump starts: trunk at ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) m, yaw "
+                                       f"{math.degrees(rpy[2]):.1f} deg; take-off point ({decision.waypoint_xy[0]:.3f}, "
+                                       f"{decision.waypoint_xy[1]:.3f}); largest joint offset from the standing pose "
+                                       f"{dq.max():.3f} rad")
+                        # the jump starts as it was verified: from the standing pose held by a joint PD
+                        # (the MPC stand leaves the legs a little off it), then the crouch
+                        jump_t0 = t + PRE_JUMP_PD_S
+                        jc.start(jump_t0, q_stand=home_qpos(self.params)[7:])
+                        jc.bind(model)
                         jlog = {k: [] for k in JUMP_LOG_FIELDS}
-                        jlog["ref_t_s"] = t + jc.jump_start_s
+                        jlog["ref_t_s"] = jump_t0 + jc.jump_start_s
                         jump_logs.append(jlog)
                         jump_started_t = t
                         jumps += 1
@@ -436,7 +459,10 @@ class Navigator:
                     break
                 plan_times.append(time.perf_counter() - tp)
             # control
-            if decision is not None and decision.mode == Mode.JUMP and jc is not None:
+            if decision is not None and decision.mode == Mode.JUMP and jc is not None and t < jump_t0:
+                tau = joint_pd(data.qpos[idx.qpos_adr], data.qvel[idx.dof_adr], home_qpos(self.params)[7:], 0.0,
+                               STAND_KP, STAND_KD)
+            elif decision is not None and decision.mode == Mode.JUMP and jc is not None:
                 tau = jc.compute(data, t)
                 q_des, qd_des, ff, _kp, _kd = jc.desired(t)
                 jl = jump_logs[-1]
@@ -463,6 +489,8 @@ class Navigator:
                 mujoco.mj_step(model, data)
                 n, pairs = count_contacts(data, robot_mask, obst_mask)
                 if n:
+                    for pr in pairs:
+                        pair_steps[pr] = pair_steps.get(pr, 0) + 1
                     if not contacts:
                         names = sorted({mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or str(g)
                                         for pr in pairs for g in pr})
@@ -506,6 +534,8 @@ class Navigator:
             "collisions": int(contacts),
             "collision_geoms": sorted({mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or str(g)
                                        for pr in contact_pairs for g in pr}),
+            "collision_steps_by_pair": {"/".join(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or str(g)
+                                                 for g in pr): c for pr, c in sorted(pair_steps.items())},
             "path_length_m": round(path_length, 3),
             "reason": reason,
             "payload_kg": self.params.payload.mass_kg if self.params.payload.present else 0.0,
