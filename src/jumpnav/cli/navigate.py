@@ -36,12 +36,22 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_navigate)
 
 
+JUMP_CODE = ("jump/*.py", "control/jump_*.py", "sim/jump_sim.py", "sim/jump_scene.py", "behavior/jump_backends.py")
+"""Source files whose change invalidates cached jumps (optimizer, controller, verifier)."""
+
+
 def jump_cache_dir(params, explicit: Path | None) -> Path:
-    """The cache folder for this robot (parameters and payload): a fingerprint keeps jumps of
-    different robots apart."""
+    """The cache folder for this robot (parameters and payload) and this jump code: a fingerprint
+    keeps jumps of different robots, and of different optimizer / controller / verifier versions,
+    apart (a jump verified, or failed, with other code says nothing about this one)."""
     root = explicit or Path(os.environ.get("JUMPNAV_CACHE", Path.home() / ".cache" / "jumpnav" / "jumps"))
-    fp = hashlib.sha1(repr(params).encode()).hexdigest()[:12]
-    return Path(root) / fp
+    h = hashlib.sha1(repr(params).encode())
+    pkg = Path(__file__).resolve().parents[1]
+    for pattern in JUMP_CODE:
+        for f in sorted(pkg.glob(pattern)):
+            h.update(f.name.encode())
+            h.update(f.read_bytes())
+    return Path(root) / h.hexdigest()[:12]
 
 
 def check_world(world, params) -> None:
