@@ -22,9 +22,11 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+import osqp
+import scipy.sparse as sp
 
 from jumpnav.control.mpc import ConvexMpc
-from jumpnav.control.qp_convert import to_clarabel
+from jumpnav.control.qp_convert import condense, to_clarabel
 from jumpnav.control.walk_sim import constant_command, make_scene, random_commands, simulate_walk
 from jumpnav.control.walking import CommandLimits, VelocityCommand, WalkingController, WalkingSettings, rpy_from_rotation
 from jumpnav.robot.params import load_params
@@ -138,8 +140,6 @@ def mpc_timing() -> dict:
         cl_times.append(time.perf_counter() - t0)
         cl_ok += str(res.status) == "Solved"
     # OSQP cold (no warm start) on the same QPs, the same way Clarabel runs
-    import osqp
-    import scipy.sparse as sp
     cold = []
     for qp in captured:
         s = osqp.OSQP()
@@ -148,12 +148,37 @@ def mpc_timing() -> dict:
                 eps_abs=1e-3, eps_rel=1e-3, max_iter=400)
         s.solve(raise_error=False)
         cold.append(time.perf_counter() - t0)
+    # condensed form (states eliminated, dense 120 x 120 Hessian), warm-started OSQP on the same sequence
+    n_u = captured[0].q.size - 13 * 10
+    iu, ju = np.triu_indices(n_u)
+    order = np.lexsort((iu, ju))                 # CSC order of the upper triangle: by column, then row
+    iu, ju = iu[order], ju[order]
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(ju, minlength=n_u))])
+    cond_build, cond_solve, cond_diff = [], [], []
+    csolver = None
+    for qp in captured:
+        t0 = time.perf_counter()
+        cqp, free, Su = condense(qp, 10)
+        H = cqp.P.toarray()
+        Pu = sp.csc_matrix((H[iu, ju], iu, indptr), shape=(n_u, n_u))
+        t1 = time.perf_counter()
+        if csolver is None:
+            csolver = osqp.OSQP()
+            csolver.setup(P=Pu, q=cqp.q, A=cqp.A.tocsc(), l=cqp.l, u=cqp.u, verbose=False, polishing=False,
+                          eps_abs=1e-3, eps_rel=1e-3, max_iter=400, warm_starting=True)
+        else:
+            csolver.update(Px=Pu.data, q=cqp.q, l=cqp.l, u=cqp.u)
+        r = csolver.solve(raise_error=False)
+        t2 = time.perf_counter()
+        cond_build.append(t1 - t0)
+        cond_solve.append(t2 - t1)
     solve = np.array(log.solve_times_s)
     build = np.array(log.build_times_s)
     return {"n": len(solve), "solve_med": np.median(solve), "solve_p90": np.percentile(solve, 90),
             "build_med": np.median(build), "total_med": np.median(solve + build),
             "clarabel_med": np.median(cl_times), "clarabel_ok": cl_ok, "n_cap": len(captured),
-            "osqp_cold_med": np.median(cold), "fall": log.fall}
+            "osqp_cold_med": np.median(cold), "fall": log.fall,
+            "cond_build_med": np.median(cond_build), "cond_solve_med": np.median(cond_solve)}
 
 
 def loop_speed() -> list[dict]:
@@ -226,9 +251,11 @@ def main() -> None:
               f"| build + solve | {1e3 * mpc['total_med']:.2f} | target ≤ 3 ms |",
               f"| OSQP cold (setup + solve, no warm start) | {1e3 * mpc['osqp_cold_med']:.2f} | same {mpc['n_cap']} QPs |",
               f"| Clarabel (interior point) | {1e3 * mpc['clarabel_med']:.2f} | same {mpc['n_cap']} QPs, {mpc['clarabel_ok']} solved |",
+              f"| condensed form: OSQP solve (warm) | {1e3 * mpc['cond_solve_med']:.2f} | same {mpc['n_cap']} QPs, 120 variables, dense Hessian |",
+              f"| condensed form: condensing | {1e3 * mpc['cond_build_med']:.2f} | on top of the sparse build |",
               "", f"Ratio Clarabel / OSQP warm: **{mpc['clarabel_med'] / mpc['solve_med']:.1f}×**; "
               f"Clarabel / OSQP cold: **{mpc['clarabel_med'] / mpc['osqp_cold_med']:.1f}×**. "
-              "Only the sparse form is implemented; a condensed form was not measured.", "",
+              f"Condensed / sparse OSQP solve: **{mpc['cond_solve_med'] / mpc['solve_med']:.1f}×** (the controller uses the sparse form).", "",
               "## Whole loop speed (10 s walking at 0.5 m/s, 0.3 rad/s; controller + MuJoCo + logging, one thread)", "",
               "| leg control | real-time factor (CPU time) | real-time factor (wall) | vx RMS [m/s] | target |", "|---|---|---|---|---|"]
     for r in loop:

@@ -118,3 +118,28 @@ def test_bad_inputs_are_refused(dyn):
         MpcSettings(mu=-1.0)
     with pytest.raises(ParameterError, match="f_min"):
         MpcSettings(f_min_n=50.0, f_max_n=10.0)
+
+
+def test_condensed_form_gives_the_same_forces(dyn):
+    """The condensed QP (states eliminated) against the sparse one: same optimum."""
+    import osqp
+
+    from jumpnav.control.qp_convert import condense
+    mpc = ConvexMpc(dyn, MpcSettings(eps_abs=1e-7, eps_rel=1e-7, max_iter=20000))
+    s = mpc.s
+    x0 = _state(v=(0.2, 0.0, 0.0))
+    ref = reference_trajectory(x0, np.zeros(3), 0.0, np.array([0.6, 0.1, 0.0]), 0.4, 0.29, s.horizon, s.dt_s)
+    qp = mpc.build(x0, ref, FEET, trot(10).table(2, s.horizon))
+    sol = mpc.solve(qp)
+    cqp, free, Su = condense(qp, s.horizon)
+    solver = osqp.OSQP()
+    solver.setup(P=sp_triu(cqp.P), q=cqp.q, A=cqp.A, l=cqp.l, u=cqp.u, verbose=False, eps_abs=1e-7, eps_rel=1e-7,
+                 max_iter=20000, polishing=True)
+    res = solver.solve(raise_error=False)
+    np.testing.assert_allclose(res.x, sol.forces.ravel(), atol=1e-2)
+    np.testing.assert_allclose(free + Su @ res.x, sol.states.ravel(), atol=1e-4)
+
+
+def sp_triu(m):
+    import scipy.sparse as sp
+    return sp.triu(m).tocsc()
