@@ -64,6 +64,9 @@ class VelocityCommand:
         return np.array([self.vx, self.vy, self.yaw_rate], dtype=float)
 
 
+_ZERO_COMMAND = VelocityCommand()
+
+
 @dataclass(frozen=True)
 class CommandLimits:
     """Largest commands the walking controller accepts [m/s, rad/s]; beyond them it clips and warns."""
@@ -268,7 +271,7 @@ class WalkingController:
         if mode == "stand" and yaw is not None:
             # nearest equivalent of yaw to the current unwrapped yaw
             self._stop_yaw = self._yaw_unwrapped + wrap_angle(yaw - self._yaw_unwrapped)
-        elif mode == "stand":
+        else:
             self._stop_yaw = None
 
     def standing_still(self) -> bool:
@@ -280,7 +283,7 @@ class WalkingController:
         """12 joint torques [N m] for time t [s], clamped by the torque-speed limits."""
         self._require_init()
         if cmd is None:
-            cmd = VelocityCommand()
+            cmd = _ZERO_COMMAND
         elif not isinstance(cmd, VelocityCommand):
             raise ParameterError(f"cmd must be a VelocityCommand, got {type(cmd).__name__}")
         if not math.isfinite(t):
