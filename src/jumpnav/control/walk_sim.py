@@ -8,6 +8,7 @@ heading frame; a fall ends the run and is reported.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -27,6 +28,7 @@ SLIP_SPEED_M_S = 0.25    # a stance foot on the floor moving faster than this is
 SLIP_MIN_S = 0.005       # for at least 5 ms
 
 CommandFn = Callable[[float], VelocityCommand]
+_STAND_COMMAND = VelocityCommand()
 
 
 @dataclass
@@ -127,6 +129,8 @@ def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *,
     substeps = max(1, round(dt / model.opt.timestep))
     n = int(round((duration_s + stand_first_s) / dt))
     slip_ticks_min = max(1, round(SLIP_MIN_S / dt))
+    slip_step2 = (SLIP_SPEED_M_S * dt) ** 2          # squared foot travel per tick at the slip speed
+    floor_z = params.leg.foot_radius_m + 0.003       # foot-ball centre this low: on the floor
     foot_sites = [model.site(f"{leg}_foot_site").id for leg in LEGS]
     t_log, cmd_log, meas, pos, rpys, modes = [], [], [], [], [], []
     slip_ticks = np.zeros(4, dtype=int)
@@ -139,7 +143,7 @@ def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *,
     for k in range(n):
         t = k * dt
         walking = t >= stand_first_s
-        cmd = command(t - stand_first_s) if walking else VelocityCommand()
+        cmd = command(t - stand_first_s) if walking else _STAND_COMMAND
         if walking and ctrl.requested_mode != "walk" and ctrl.mode != "standup":
             ctrl.set_mode("walk")
         tau = ctrl.compute(data, t, cmd)
@@ -152,15 +156,14 @@ def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *,
         R = data.xmat[idx.trunk_body].reshape(3, 3)
         rpy = rpy_from_rotation(R)
         v = data.qvel[idx.root_dof_adr:idx.root_dof_adr + 3]
-        c, s = np.cos(rpy[2]), np.sin(rpy[2])
-        yaw_rate = (R @ data.qvel[idx.root_dof_adr + 3:idx.root_dof_adr + 6])[2]
+        c, s = math.cos(rpy[2]), math.sin(rpy[2])
+        yaw_rate = float(R[2] @ data.qvel[idx.root_dof_adr + 3:idx.root_dof_adr + 6])
         feet = data.site_xpos[foot_sites]
-        speed = np.linalg.norm((feet - prev_feet)[:, :2], axis=1) / dt
-        prev_feet = feet.copy()
-        on_floor = feet[:, 2] < params.leg.foot_radius_m + 0.003
-        sl = on_floor & (speed > SLIP_SPEED_M_S) & ctrl._contact
+        d = feet[:, :2] - prev_feet[:, :2]
+        prev_feet = feet
+        sl = (feet[:, 2] < floor_z) & ((d * d).sum(axis=1) > slip_step2) & ctrl.stance_feet
         slip_ticks = np.where(sl, slip_ticks + 1, 0)
-        slips += int(np.sum(slip_ticks == slip_ticks_min))
+        slips += int(np.count_nonzero(slip_ticks == slip_ticks_min))
         if walking:
             t_log.append(t - stand_first_s)
             if cmd is not last_cmd:

@@ -222,6 +222,11 @@ class WalkingController:
         return self._mode
 
     @property
+    def stance_feet(self) -> np.ndarray:
+        """(4,) bool, FL FR RL RR: feet the current MPC step schedules in stance."""
+        return self._contact
+
+    @property
     def requested_mode(self) -> str:
         return self._requested
 
