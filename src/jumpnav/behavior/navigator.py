@@ -51,7 +51,6 @@ from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex
 from jumpnav.sim.jump_sim import STAND_KD, STAND_KP, JumpLog
 from jumpnav.robot.mjcf import home_qpos, load
-from jumpnav.sim.jump_scene import CONTACT_TIMECONST_S
 from jumpnav.world import World, obstacle_geom_ids, world_params, world_scene_mjcf
 
 CONTROL_DT_S = 0.001  # control step [s] (1 kHz)
@@ -133,11 +132,9 @@ class NavResult:
 
 
 def navigation_model(world: World, params: RobotParams) -> mujoco.MjModel:
-    """The world's MuJoCo scene with the contact model the jumps are verified with (the jump
-    scene's solref time constant), so that a verified jump meets the same floor here."""
-    root = world_scene_mjcf(world, world_params(world, params))
-    root.find("default/geom").set("solref", f"{CONTACT_TIMECONST_S:g} 1")
-    return load(root)
+    """The world's MuJoCo scene (the robot's contact model, `robot.mjcf.CONTACT_TIMECONST_S`, is
+    the one the jumps are verified with, so a verified jump meets the same floor here)."""
+    return load(world_scene_mjcf(world, world_params(world, params)))
 
 
 def geom_masks(model: mujoco.MjModel, idx: RobotIndex, obstacle_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

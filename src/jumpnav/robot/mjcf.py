@@ -31,6 +31,13 @@ from jumpnav.robot.params import JOINTS, LEGS, RobotParams, leg_signs, mirror_in
 ROBOT_CONTYPE, ROBOT_CONAFFINITY = 1, 2
 WORLD_CONTYPE, WORLD_CONAFFINITY = 2, 1
 TIMESTEP_S = 0.0005
+CONTACT_TIMECONST_S = 0.005
+"""MuJoCo contact time constant [s] (geom solref, damping ratio 1) of every jumpnav scene.
+
+MuJoCo's default (0.02 s) is a soft contact: an 11 kg Mini Cheetah landing at 2 m/s sinks its
+foot balls more than 2 cm into the floor and the shanks touch it. A rubber foot on a hard floor
+compresses a few mm; 5 ms (>= 2 physics steps of 0.5 ms, as MuJoCo requires) keeps the landing
+sink under about 5 mm. Walking, jumping and navigation all run on this one contact model."""
 THIGH_RADIUS_M = 0.022
 SHANK_RADIUS_M = 0.010
 ABAD_RADIUS_M = 0.035
@@ -142,7 +149,8 @@ def _header(name: str) -> ET.Element:
     ET.SubElement(root, "option", {"timestep": f"{TIMESTEP_S}", "integrator": "implicitfast"})
     default = ET.SubElement(root, "default")
     ET.SubElement(default, "geom", {"contype": str(ROBOT_CONTYPE), "conaffinity": str(ROBOT_CONAFFINITY),
-                                    "condim": "3", "friction": "1.0 0.005 0.0001"})
+                                    "condim": "3", "friction": "1.0 0.005 0.0001",
+                                    "solref": f"{CONTACT_TIMECONST_S:g} 1"})
     foot = ET.SubElement(default, "default", {"class": "foot"})
     ET.SubElement(foot, "geom", {"condim": "3", "friction": "1.0 0.005 0.0001"})
     return root

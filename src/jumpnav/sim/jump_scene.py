@@ -22,18 +22,11 @@ import mujoco
 import numpy as np
 
 from jumpnav.errors import ParameterError
-from jumpnav.robot.mjcf import scene_mjcf, to_xml, world_geom_attrs
+from jumpnav.robot.mjcf import CONTACT_TIMECONST_S, scene_mjcf, to_xml, world_geom_attrs
 from jumpnav.robot.params import RobotParams
 
 WINDOW_PREFIX = "window_"
 GROUND_NAMES = ("floor", "ground_takeoff", "ground_landing")
-CONTACT_TIMECONST_S = 0.005
-"""MuJoCo contact time constant of the jump scene [s] (solref, damping ratio 1).
-
-MuJoCo's default (0.02 s) is a soft contact: an 11 kg Mini Cheetah landing at 2 m/s sinks its
-foot balls more than 2 cm into the floor, and the shanks touch it. A rubber foot on a hard
-floor compresses a few mm; 5 ms (>= 2 physics steps of 0.5 ms, as MuJoCo requires) keeps
-the landing sink under about 5 mm."""
 """Geoms that are the ground (a foot on them is a foot on the ground)."""
 
 
