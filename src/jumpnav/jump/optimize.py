@@ -80,12 +80,13 @@ class JumpResult:
 
 def min_opening_m(params: RobotParams, options: JumpOptions) -> float:
     """The lowest window opening the formulation can pass [m]: the trunk (and payload) height,
-    which the bounding box always contains, plus the margin d_min + link radius above and below."""
+    which the bounding box always contains, plus the margins (d_min above, d_min_feet below the
+    sill side) + the link radius."""
     from jumpnav.jump.geometry import BodyOutline
 
     hull = BodyOutline.from_params(params).hull_points()
     thickness = float(hull[:, 1].max() - hull[:, 1].min())
-    return thickness + 2 * (options.clearance_m + options.link_radius_m)
+    return thickness + options.clearance_m + options.d_min_feet_m + 2 * options.link_radius_m
 
 
 def check_opening(params: RobotParams, window: Window, options: JumpOptions) -> None:

@@ -53,10 +53,30 @@ class JumpOptions:
     Attributes:
         intervals: collocation intervals N_i per phase (1..4) [-].
         duration_bounds_s: (min, max) of each phase duration T_i [s].
-        mu_takeoff: friction coefficient in phases 1-2 [-] (paper: 0.5).
+        mu_takeoff: friction coefficient in phases 1-2 [-]. The paper plans with 0.5; the
+            default 0.35 is below the lowest friction the robot must tolerate in MuJoCo (the
+            robustness trials draw 0.4-1.0), so the push-off never needs the edge of the cone.
         mu_landing: friction coefficient in phase 4, lower than take-off (paper IV-C) [-].
         grf_z_min_n, grf_z_max_n: bounds of a contact foot's normal force (lumped leg) [N].
         clearance_m: d_min, the margin kept between the robot and each bar [m].
+        d_min_feet_m: the margin kept from the lower bar (the sill) [m], where the feet and
+            shanks pass: in MuJoCo the first contact of a failed jump is nearly always a rear
+            foot or shank on the sill, so it gets a larger margin than d_min (also used by the
+            half-planes that keep the robot before / past the window on the floor).
+        torque_margin: fraction of every torque limit (box bounds and torque-speed curve)
+            left unused by the plan [-], so that the tracking controller has authority for
+            feedback and a 10 % weaker motor can still execute it (0 = plan at the limits).
+        pitch_touchdown_max_rad: largest |pitch| at touchdown and throughout the landing
+            phase [rad] (the plans without it touch down at 13-20 deg; "landed upright" in
+            MuJoCo allows 20 deg); ``inf`` disables it.
+        land_at_rest: the final node has qd = 0 (all 7 coordinates): the trajectory ends in
+            the state the stand controller takes over.
+        rolling_foot: the contact constraint, the ground forces and the impact act at the
+            contact point of the foot ball rolling on the floor (as MuJoCo's sphere feet do),
+            not at a pinned ball centre (see :mod:`jumpnav.jump.contact`).
+        min_trunk_height_m: the trunk box's lowest corner stays this high above the floor at
+            every node [m] (no deep crouch: in MuJoCo the rear thighs then touch the floor
+            when a foot slips); 0 disables it.
         delta_max_m: upper bound of the phase-2 contact relaxation delta [m].
         link_radius_m: half the thickness of a leg link (thigh, shank) [m]; the bounding box of
             the link end points is kept d_min + link_radius_m from a bar.
@@ -82,6 +102,12 @@ class JumpOptions:
     grf_z_min_n: float = 0.0
     grf_z_max_n: float = 400.0
     clearance_m: float = 0.02
+    d_min_feet_m: float = 0.04
+    torque_margin: float = 0.12
+    pitch_touchdown_max_rad: float = 0.17
+    land_at_rest: bool = True
+    min_trunk_height_m: float = 0.10
+    rolling_foot: bool = False
     delta_max_m: float = 0.0005
     link_radius_m: float = 0.02
     obca_norm: str = "signed"
@@ -106,10 +132,18 @@ class JumpOptions:
             v = getattr(self, k)
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(f"{k} must be a finite number > 0, got {v!r}")
-        for k in ("grf_z_min_n", "clearance_m", "delta_max_m"):
+        for k in ("grf_z_min_n", "clearance_m", "delta_max_m", "d_min_feet_m", "min_trunk_height_m"):
             v = getattr(self, k)
             if not (math.isfinite(v) and v >= 0):
                 raise ParameterError(f"{k} must be a finite number >= 0, got {v!r}")
+        if not (math.isfinite(self.torque_margin) and 0.0 <= self.torque_margin < 0.5):
+            raise ParameterError(f"torque_margin must be a fraction in [0, 0.5), got {self.torque_margin!r}")
+        if not (self.pitch_touchdown_max_rad > 0 and not math.isnan(self.pitch_touchdown_max_rad)):
+            raise ParameterError(f"pitch_touchdown_max_rad must be > 0 (inf disables it), got "
+                                 f"{self.pitch_touchdown_max_rad!r}")
+        for k in ("land_at_rest", "rolling_foot"):
+            if not isinstance(getattr(self, k), bool):
+                raise ParameterError(f"{k} must be True or False, got {getattr(self, k)!r}")
         if self.grf_z_min_n >= self.grf_z_max_n:
             raise ParameterError("grf_z_min_n must be below grf_z_max_n")
         if self.obca_norm not in ("signed", "distance"):
@@ -132,7 +166,9 @@ class JumpOptions:
         """Everything that changes the NLP's structure or functions (not the window)."""
         return (self.intervals, self.duration_bounds_s, self.mu_takeoff, self.mu_landing,
                 self.grf_z_min_n, self.grf_z_max_n, self.clearance_m, self.delta_max_m, self.link_radius_m,
-                self.obca_norm, self.contact_model, self.touchdown, self.impulse_max_ns, self.box_center, self.weights)
+                self.obca_norm, self.contact_model, self.touchdown, self.impulse_max_ns, self.box_center, self.weights,
+                self.d_min_feet_m, self.torque_margin, self.pitch_touchdown_max_rad, self.land_at_rest,
+                self.min_trunk_height_m, self.rolling_foot)
 
     def updated(self, **changes) -> "JumpOptions":
         return replace(self, **changes)

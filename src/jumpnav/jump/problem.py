@@ -13,7 +13,9 @@ robot is kept entirely before / past the window by half-planes (``before_window`
 Constraints (named blocks, see :meth:`JumpProblem.block_names`):
   collocation_q / collocation_qd (eq. 10b, trapezoidal), dynamics (eq. 4, implicit in qdd),
   the contact constraint of eq. (5) in one of two forms (``JumpOptions.contact_model``):
-  contact_position + contact_velocity (default: every contact foot stays at its pinned point,
+  contact_position + contact_velocity (default: every contact foot stays at its pinned point
+  -- with ``rolling_foot`` the contact point of the rolling foot ball, see
+  :mod:`jumpnav.jump.contact` --
   at zero velocity, at every node: the integrated form of J qdd + Jdot qd = 0, which does not
   drift; the trapezoidal rule of q gets a velocity correction J^T g along the contact normals,
   ``contact_correction[i]``, as in Posa, Kuindersma, Tedrake, ICRA 2016, so that the two are
@@ -25,7 +27,8 @@ Constraints (named blocks, see :meth:`JumpProblem.block_names`):
   (``JumpOptions.touchdown``): "impact" (default; impact_map D (qd+ - qd-) = J^T Lambda with the
   impulse Lambda in the landing friction cone, impact_friction, impact_magnitude) or "soft"
   (qd continuous: the feet arrive at zero velocity), floor_clearance, friction_cone,
-  torque_speed (the motors' torque-speed curve on the lumped torques), box_key_points and
+  torque_speed (the motors' torque-speed curve on the lumped torques, scaled by
+  1 - torque_margin like the torque bounds), trunk_height (min_trunk_height_m), box_key_points and
   box_weights (eq. 15-16), obca_distance, obca_dual_equality, obca_dual_norm (eq. 17),
   landing_past_window (eq. 18). Joint angles and speeds, torques, force bounds and durations
   are variable bounds; so are the lift-off and touchdown conditions on the forces (the leaving
@@ -43,6 +46,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from jumpnav.jump.contact import contact_jacobian, rolling_x
 from jumpnav.jump.geometry import BodyOutline
 from jumpnav.jump.options import JumpOptions
 from jumpnav.jump.phases import FEET, PHASES
@@ -208,11 +212,13 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
     vh, vk = lim.hip_speed_max_rad_s, lim.knee_speed_max_rad_s
     qd_lb = np.array([-10, -10, -30, -vh, -vk, -vh, -vk], float)
     qd_ub = -qd_lb
-    tau_max = np.array([lp.tau_max_hip, lp.tau_max_knee, lp.tau_max_hip, lp.tau_max_knee])
+    # torque_margin: the plan keeps a fraction of every torque limit for the feedback
+    tscale = 1.0 - opt.torque_margin
+    tau_max = tscale * np.array([lp.tau_max_hip, lp.tau_max_knee, lp.tau_max_hip, lp.tau_max_knee])
     # Torque-speed curve, lumped (two motors per planar joint): |tau| <= k (V -/+ c qd).
     a = params.actuator
     gear = np.array([params.rotor.gear_ratio(j) for j in ("hip", "knee", "hip", "knee")])
-    k_ts = 2.0 * gear * 1.5 * a.motor_kt_nm_per_a / a.motor_resistance_ohm
+    k_ts = tscale * 2.0 * gear * 1.5 * a.motor_kt_nm_per_a / a.motor_resistance_ohm
     c_ts = 2.0 * a.motor_kt_nm_per_a * gear
     V = a.battery_voltage_v
 
@@ -223,7 +229,12 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
     delta = L.add("delta", 1, n2, 0.0, opt.delta_max_m)
 
     radius = lp.foot_radius_m
+    roll = opt.rolling_foot
     d_safe = opt.clearance_m + opt.link_radius_m
+    # per bar (lower = sill, upper = head): the feet and shanks pass the sill with d_min_feet
+    d_bars = (opt.d_min_feet_m + opt.link_radius_m, d_safe)
+    d_floor_side = max(opt.d_min_feet_m, opt.clearance_m) + opt.link_radius_m
+    trunk_bottom = BodyOutline.from_params(params).body_corners[[0, 3]]
     prev = None
     for ph, n in zip(PHASES, opt.intervals):
         i = ph.number
@@ -235,6 +246,12 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
         if i == 1:  # eq. (10d): standing at rest
             qlb[:, 0] = qub[:, 0] = q_stand
             qdlb[:, 0] = qdub[:, 0] = 0.0
+        if i == 4:
+            # pitch_touchdown_max_rad: touch down and stay nearly level
+            qlb[2, :] = np.maximum(qlb[2, :], -opt.pitch_touchdown_max_rad)
+            qub[2, :] = np.minimum(qub[2, :], opt.pitch_touchdown_max_rad)
+            if opt.land_at_rest:  # the stand controller takes over a robot at rest
+                qdlb[:, -1] = qdub[:, -1] = 0.0
         q = L.add(f"q[{i}]", NQ, nn, qlb, qub)
         qd = L.add(f"qd[{i}]", NQ, nn, qdlb, qdub)
         qdd = L.add(f"qdd[{i}]", NQ, nn, -big, big)
@@ -270,7 +287,7 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
             cols = []
             for j in range(n):
                 qn = q[:, j + 1]
-                Jc = ca.vertcat(*[(model.J_front if f == "front" else model.J_back)(qn) for f in ph.contacts])
+                Jc = ca.vertcat(*[contact_jacobian(model, f, qn, roll) for f in ph.contacts])
                 cols.append(Jc.T @ corr[:, j])
             defect_q = defect_q - ca.horzcat(*cols)
         C.add("collocation_q", defect_q)
@@ -280,7 +297,7 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
                 # inelastic impact map: D (qd+ - qd-) = J^T Lambda, J qd+ = 0 (touchdown_velocity)
                 imp = L.add("impulse", 4, 1, [-np.inf, 0.0, -np.inf, 0.0], np.inf)
                 q0 = q[:, 0]
-                Jt = ca.horzcat(model.J_front(q0).T, model.J_back(q0).T)
+                Jt = ca.horzcat(contact_jacobian(model, "front", q0, roll).T, contact_jacobian(model, "back", q0, roll).T)
                 C.add("phase_continuity", q[:, 0] - prev[0][:, -1])
                 C.add("impact_map", model.D(q0) @ (qd[:, 0] - prev[1][:, -1]) - Jt @ imp)
                 mu_l = opt.mu_landing
@@ -293,7 +310,7 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
             C.add("torque_continuity", tau[:, 0] - prev[2][:, -1])
         for j in range(nn):
             qj, qdj, qddj, uj, Tj = q[:, j], qd[:, j], qdd[:, j], tau[:, j], grf[:, j]
-            JF, JB = model.J_front(qj), model.J_back(qj)
+            JF, JB = contact_jacobian(model, "front", qj, roll), contact_jacobian(model, "back", qj, roll)
             rhs = model.B @ uj + JF.T @ Tj[0:2] + JB.T @ Tj[2:4]
             C.add("dynamics", model.D(qj) @ qddj + model.bias(qj, qdj) - rhs)
             feet = model.feet(qj)
@@ -306,18 +323,25 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
                         C.add("contact_acceleration", J @ qddj + jdqd)
                     elif j > 0:  # node 0 is pinned already (initial state, continuity, touchdown)
                         C.add("contact_velocity", J @ qdj)
+                        # x: the ball centre (or, rolling, centre + r * shank angle) stays put
+                        xc = rolling_x(model, foot, qj, roll)
                         if i == 1:
-                            C.add("contact_position", feet[:, fi] - foot_stand[:, fi])
+                            C.add("contact_position", ca.vertcat(xc - rolling_x(model, foot, q_stand, roll),
+                                                                 feet[1, fi] - foot_stand[1, fi]))
                         elif i == 2:
-                            C.add("contact_position", feet[0, fi] - foot_stand[0, fi])
+                            C.add("contact_position", xc - rolling_x(model, foot, q_stand, roll))
                         else:
-                            C.add("contact_position", ca.vertcat(feet[0, fi] - model.feet(q[:, 0])[0, fi],
+                            C.add("contact_position", ca.vertcat(xc - rolling_x(model, foot, q[:, 0], roll),
                                                                  feet[1, fi] - radius))
                     tx, tz = Tj[2 * fi], Tj[2 * fi + 1]
                     C.add("friction_cone", ca.vertcat(tx - mu * tz, -tx - mu * tz), -np.inf, 0.0)
                 elif not (i == 3 and j in (0, n)) and not (i == 2 and j == 0):
                     C.add("floor_clearance", feet[1, fi] - radius, 0.0, np.inf)
             C.add("floor_clearance", ca.vertcat(pts[1, 1], pts[1, 4]) - opt.link_radius_m, 0.0, np.inf)
+            if opt.min_trunk_height_m > 0:  # no crouch that brings the trunk near the floor
+                Rj = _rot_sx(qj[2])
+                zb = ca.vertcat(*[(qj[0:2] + Rj @ ca.DM(cn))[1] for cn in trunk_bottom])
+                C.add("trunk_height", zb - opt.min_trunk_height_m, 0.0, np.inf)
             if i == 2 and (j > 0 or opt.contact_model == "acceleration"):
                 # contact position relaxation -delta <= z_C <= 0 (back foot)
                 zc = feet[1, 1] - radius
@@ -335,11 +359,12 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
             q0, qd0 = q[:, 0], qd[:, 0]
             f0 = model.feet(q0)
             C.add("touchdown_position", f0[1, :].T - radius)
-            C.add("touchdown_velocity", ca.vertcat(model.J_front(q0) @ qd0, model.J_back(q0) @ qd0))
+            C.add("touchdown_velocity", ca.vertcat(contact_jacobian(model, "front", q0, roll) @ qd0,
+                                                   contact_jacobian(model, "back", q0, roll) @ qd0))
         if i in (2, 3):
-            _add_bounding_box_and_obca(L, C, cost, model, q, i, nn, hull, rects, d_safe, opt)
+            _add_bounding_box_and_obca(L, C, cost, model, q, i, nn, hull, rects, d_bars, opt)
         else:
-            _add_half_plane(C, model, q, nn, hull, x_near, x_far, d_safe, before=(i == 1))
+            _add_half_plane(C, model, q, nn, hull, x_near, x_far, d_floor_side, before=(i == 1))
         prev = (q, qd, tau)
 
     # eq. (11): final configuration and phase times; eq. (18): land past the window
@@ -378,9 +403,10 @@ def _add_half_plane(C, model, q, nn, hull, x_near, x_far, d_safe, before: bool):
             C.add("past_window", xs - x_far - d_safe, 0.0, np.inf)
 
 
-def _add_bounding_box_and_obca(L, C, cost, model, q, i, nn, hull, rects, d_safe, opt):
+def _add_bounding_box_and_obca(L, C, cost, model, q, i, nn, hull, rects, d_bars, opt):
     """Bounding box E(t_k) = R(pitch) B(w, h) + P of the key points (eq. 14-16) and its
-    OBCA distance to each bar (eq. 17), at every node of the phase.
+    OBCA distance to each bar (eq. 17), at every node of the phase; ``d_bars``: the distance
+    kept from each bar (lower, upper) [m].
 
     The box turns with the body (R = R(pitch)), so its centre is kept in the body frame,
     P = base + R c; the trunk and payload corners, rigid in that frame, are kept inside by
@@ -415,7 +441,7 @@ def _add_bounding_box_and_obca(L, C, cost, model, q, i, nn, hull, rects, d_safe,
             lk = lam[4 * k:4 * k + 4, j]
             mk = mu[4 * k:4 * k + 4, j]
             b = ca.vertcat(r[1], r[3], -r[0], -r[2])
-            C.add("obca_distance", -ca.dot(g_box, mk) + ca.dot(G @ Pj - b, lk), d_safe, np.inf)
+            C.add("obca_distance", -ca.dot(g_box, mk) + ca.dot(G @ Pj - b, lk), d_bars[k], np.inf)
             C.add("obca_dual_equality", G.T @ mk + R.T @ (G.T @ lk))
             nrm = ca.sumsqr(G.T @ lk)
             if opt.obca_norm == "signed":

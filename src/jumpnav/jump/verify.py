@@ -3,7 +3,8 @@
 1. Dynamics: every collocation interval is re-integrated with scipy (RK45, tight tolerances)
    from the node's state with the solution's torques interpolated linearly, through the phase's
    dynamics D qdd + C qd + G = B u + J^T T with the contact feet held by J qdd + Jdot qd = 0
-   (a numpy KKT solve, which also gives T); the end state is compared with the next node and T
+   (a numpy KKT solve, which also gives T; with ``rolling_foot`` J is the rolling ball's
+   contact point's, its shank-angle term taken by finite differences of the model's points); the end state is compared with the next node and T
    with the solution's contact forces. The touchdown velocity is compared with the inelastic
    impact map. Each phase is also integrated open loop from its first node (reported only:
    a floating base drifts open loop). Integrating a loaded light leg with *given* forces is
@@ -91,25 +92,75 @@ class VerificationReport:
     max_contact_foot_error_m: float = 0.0
     max_contact_foot_error_samples_m: float = 0.0
     min_free_foot_height_m: float = float("inf")
+    min_sill_clearance_nodes_m: float = float("inf")
+    min_trunk_height_m: float = float("inf")
 
     def as_dict(self) -> dict:
         return {k: (float(v) if isinstance(v, (np.floating, float)) else v) for k, v in asdict(self).items()}
 
 
 # ---- 1. dynamics ------------------------------------------------------------------
-def _rhs(model: PlanarModel, t0, t1, u0, u1, contacts: tuple[str, ...]):
+def contact_point_jacobians(model: PlanarModel, q: np.ndarray, feet, rolling: bool) -> list[np.ndarray]:
+    """Jacobians (2 x 7, numpy) of the named feet's contact points. Rolling: the ball's
+    material point touching the floor, r below the centre, whose velocity is the centre's plus
+    r times the shank's angular rate in x; the shank angle's gradient is taken here by central
+    differences of the model's knee and foot points (not from the NLP's formula)."""
+    out = []
+    r = model.lumped.foot_radius_m
+    for f in feet:
+        J = np.array(np.asarray(getattr(model, f"J_{f}")(q)), float)
+        if rolling:
+            k, ft = (1, 2) if f == "front" else (4, 5)
+            grad = np.zeros(len(q))
+            for c in range(len(q)):
+                e = np.zeros(len(q))
+                e[c] = 1e-6
+                angs = []
+                for qq in (q + e, q - e):
+                    pts = np.asarray(model.points(qq))
+                    d = pts[:, ft] - pts[:, k]
+                    angs.append(np.arctan2(d[1], d[0]))
+                grad[c] = (angs[0] - angs[1]) / 2e-6
+            J[0] += r * grad
+        out.append(J)
+    return out
+
+
+def constrained_dynamics(model: PlanarModel, q, qd, u, feet, rolling: bool):
+    """(qdd, grf) with the named feet's contact points held (numpy KKT solve; the forces act
+    at the contact points). Jdot qd is the ball centre's (the shank angle is linear in q)."""
+    if not rolling:
+        return model.contact_dynamics(q, qd, u, feet=feet)
+    q = np.asarray(q, float)
+    qd = np.asarray(qd, float)
+    D = np.asarray(model.D(q))
+    h = model.B @ np.asarray(u, float) - np.asarray(model.bias(q, qd)).ravel()
+    if not feet:
+        return np.linalg.solve(D, h), np.zeros(4)
+    J = np.vstack(contact_point_jacobians(model, q, feet, True))
+    jd = np.concatenate([np.asarray(getattr(model, f"Jdot_qd_{f}")(q, qd)).ravel() for f in feet])
+    k = J.shape[0]
+    sol = np.linalg.solve(np.block([[D, -J.T], [J, np.zeros((k, k))]]), np.concatenate([h, -jd]))
+    grf = np.zeros(4)
+    for i, f in enumerate(feet):
+        off = 0 if f == "front" else 2
+        grf[off:off + 2] = sol[len(q) + 2 * i: len(q) + 2 * i + 2]
+    return sol[:len(q)], grf
+
+
+def _rhs(model: PlanarModel, t0, t1, u0, u1, contacts: tuple[str, ...], rolling: bool = False):
     """qdd of the phase's dynamics with torques interpolated linearly over [t0, t1]: the feet
     in contact held by the contact constraint (numpy KKT solve), the others free."""
     def f(t, y):
         s = (t - t0) / (t1 - t0) if t1 > t0 else 0.0
         u = u0 + s * (u1 - u0)
         q, qd = y[:7], y[7:]
-        qdd, _grf = model.contact_dynamics(q, qd, u, feet=contacts)
+        qdd, _grf = constrained_dynamics(model, q, qd, u, contacts, rolling)
         return np.concatenate([qd, qdd])
     return f
 
 
-def check_dynamics(model: PlanarModel, phases: list[PhaseNodes]) -> dict:
+def check_dynamics(model: PlanarModel, phases: list[PhaseNodes], rolling: bool = False) -> dict:
     """Re-integrate each interval (and each phase open loop) with the solution's torques.
 
     In contact phases the contact forces follow from the contact constraint; they are compared
@@ -122,29 +173,29 @@ def check_dynamics(model: PlanarModel, phases: list[PhaseNodes]) -> dict:
         contacts = PHASES[ph.number - 1].contacts
         for j in range(len(ph.t) - 1):
             y0 = np.concatenate([ph.q[:, j], ph.qd[:, j]])
-            f = _rhs(model, ph.t[j], ph.t[j + 1], ph.tau[:, j], ph.tau[:, j + 1], contacts)
+            f = _rhs(model, ph.t[j], ph.t[j + 1], ph.tau[:, j], ph.tau[:, j + 1], contacts, rolling)
             y1 = solve_ivp(f, (ph.t[j], ph.t[j + 1]), y0, rtol=1e-8, atol=1e-10).y[:, -1]
             out["max_error_q"] = max(out["max_error_q"], float(np.abs(y1[:7] - ph.q[:, j + 1]).max()))
             out["max_error_qd"] = max(out["max_error_qd"], float(np.abs(y1[7:] - ph.qd[:, j + 1]).max()))
         for j in range(len(ph.t)):
-            _qdd, grf = model.contact_dynamics(ph.q[:, j], ph.qd[:, j], ph.tau[:, j], feet=contacts)
+            _qdd, grf = constrained_dynamics(model, ph.q[:, j], ph.qd[:, j], ph.tau[:, j], contacts, rolling)
             out["max_error_grf_n"] = max(out["max_error_grf_n"], float(np.abs(grf - ph.grf[:, j]).max()))
         y = np.concatenate([ph.q[:, 0], ph.qd[:, 0]])
         for j in range(len(ph.t) - 1):
-            f = _rhs(model, ph.t[j], ph.t[j + 1], ph.tau[:, j], ph.tau[:, j + 1], contacts)
+            f = _rhs(model, ph.t[j], ph.t[j + 1], ph.tau[:, j], ph.tau[:, j + 1], contacts, rolling)
             y = solve_ivp(f, (ph.t[j], ph.t[j + 1]), y, rtol=1e-8, atol=1e-10).y[:, -1]
         out["open_loop_drift_q"].append(float(np.abs(y[:7] - ph.q[:, -1]).max()))
         if ph.number == 4 and k > 0:
-            out["impact_error_qd"] = float(np.abs(impact_map(model, ph.q[:, 0], phases[k - 1].qd[:, -1])
+            out["impact_error_qd"] = float(np.abs(impact_map(model, ph.q[:, 0], phases[k - 1].qd[:, -1], rolling)
                                                   - ph.qd[:, 0]).max())
     return out
 
 
-def impact_map(model: PlanarModel, q: np.ndarray, qd_minus: np.ndarray) -> np.ndarray:
+def impact_map(model: PlanarModel, q: np.ndarray, qd_minus: np.ndarray, rolling: bool = False) -> np.ndarray:
     """Post-impact velocity of a perfectly inelastic touchdown of both feet (numpy):
-    qd+ = qd- - D^-1 J^T (J D^-1 J^T)^-1 J qd-."""
+    qd+ = qd- - D^-1 J^T (J D^-1 J^T)^-1 J qd-, J of the contact points (rolling) or centres."""
     D = np.asarray(model.D(q))
-    J = np.vstack([np.asarray(model.J_front(q)), np.asarray(model.J_back(q))])
+    J = np.vstack(contact_point_jacobians(model, np.asarray(q, float), ("front", "back"), rolling))
     Dinv_Jt = np.linalg.solve(D, J.T)
     lam = np.linalg.solve(J @ Dinv_Jt, J @ qd_minus)
     return qd_minus - Dinv_Jt @ lam
@@ -249,7 +300,7 @@ def verify_jump(params: RobotParams, options: JumpOptions, traj: Trajectory,
     outline = BodyOutline.from_params(params)
     rep = VerificationReport(passed=True)
     if phases is not None:
-        dyn = check_dynamics(model, phases)
+        dyn = check_dynamics(model, phases, rolling=options.rolling_foot)
         rep.dynamics_max_error_q = dyn["max_error_q"]
         rep.dynamics_max_error_qd = dyn["max_error_qd"]
         rep.dynamics_max_error_grf_n = dyn["max_error_grf_n"]
@@ -280,6 +331,18 @@ def verify_jump(params: RobotParams, options: JumpOptions, traj: Trajectory,
     if dn < options.clearance_m - CLEARANCE_TOL_M:
         rep.failures.append(f"clearance at the nodes {dn * 1000:.1f} mm ({pn} at t = {tn:.3f} s) is below "
                             f"the margin d_min = {options.clearance_m * 1000:.0f} mm")
+    sill = np.asarray(traj.obstacles)[:1]
+    if len(sill):
+        ds, ts, ps = min_clearance(model, outline, traj.q, traj.t, sill, options.link_radius_m)
+        rep.min_sill_clearance_nodes_m = ds
+        if ds < options.d_min_feet_m - CLEARANCE_TOL_M:
+            rep.failures.append(f"clearance from the sill at the nodes {ds * 1000:.1f} mm ({ps} at t = {ts:.3f} s) "
+                                f"is below d_min_feet = {options.d_min_feet_m * 1000:.0f} mm")
+    zb = [float(np.min(qq[1] + outline.body_corners @ rot(qq[2])[1])) for qq in traj.q]
+    rep.min_trunk_height_m = min(zb)
+    if options.min_trunk_height_m > 0 and rep.min_trunk_height_m < options.min_trunk_height_m - CLEARANCE_TOL_M:
+        rep.failures.append(f"trunk {rep.min_trunk_height_m * 1000:.0f} mm above the floor at a node "
+                            f"(< min_trunk_height {options.min_trunk_height_m * 1000:.0f} mm)")
     lim = check_limits(params, model, traj, options)
     rep.max_torque_ratio = lim["max_torque_ratio"]
     rep.max_speed_ratio = lim["max_speed_ratio"]
