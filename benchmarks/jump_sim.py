@@ -3,7 +3,8 @@
     PYTHONPATH=src python -m benchmarks.jump_sim [--trials 100] [--quick]
 
 For each case (the paper's 0.13 m sill with the 2.25 kg payload, a 0.24 m sill without it,
-and 0.30 m without it), the jump is optimized (``jumpnav.jump.optimize_jump``, defaults),
+and 0.30 m without it), the jump is optimized (``jumpnav.jump.optimize_jump`` with
+``transfer_options()``: torque margin, sill margin, pitch at touchdown, trunk height),
 simulated with the 1 kHz controller under the torque limits, and measured: cleared, window
 contacts, landed upright, bar clearance, tracking. The paper's case then runs the robustness
 trials, and a deliberately too-weak feed-forward (tau_des x 0.5) as a negative control.
@@ -31,6 +32,7 @@ import numpy as np
 from jumpnav.control.jump_gains import JumpGains, paper_gains
 from jumpnav.control.jump_reference import load_reference
 from jumpnav.jump.optimize import optimize_jump
+from jumpnav.jump.options import transfer_options
 from jumpnav.jump.trajectory import save_npz
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import load_params
@@ -68,7 +70,7 @@ def main() -> None:
         params = base.with_payload(payload) if payload else base
         t0 = time.perf_counter()
         try:
-            res = optimize_jump(params, Window(sill, head))
+            res = optimize_jump(params, Window(sill, head), transfer_options())
             opt_ok, opt_note = res.success, "" if res.success else "; ".join(res.verification.failures)[:120]
             traj = res.trajectory
         except Exception as e:  # a failed solve is a result of this benchmark, not a crash

@@ -60,10 +60,20 @@ def test_rolling_contact_point_is_at_rest_when_the_ball_rolls(base_params):
     assert dxc == pytest.approx(-r * dtheta, rel=1e-3, abs=1e-12)
 
 
+def test_transfer_preset_and_paper_defaults():
+    from jumpnav.jump.options import TRANSFER_DEFAULTS, transfer_options
+
+    base = JumpOptions()
+    assert base.torque_margin == 0.0 and base.min_trunk_height_m == 0.0 and not base.land_at_rest
+    t = transfer_options(clearance_m=0.03)
+    assert t.clearance_m == 0.03 and all(getattr(t, k) == v for k, v in TRANSFER_DEFAULTS.items())
+
+
 def test_problem_has_the_transfer_blocks_and_bounds(base_params):
     from jumpnav.jump.problem import build_problem
 
-    opt = JumpOptions(intervals=(3, 3, 3, 3), torque_margin=0.2, pitch_touchdown_max_rad=0.1)
+    opt = JumpOptions(intervals=(3, 3, 3, 3), torque_margin=0.2, pitch_touchdown_max_rad=0.1, land_at_rest=True,
+                      min_trunk_height_m=0.1)
     prob = build_problem(base_params, opt)
     assert "trunk_height" in prob.block_names()
     lbx, ubx = prob.layout.bounds()

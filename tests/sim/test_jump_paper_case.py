@@ -2,7 +2,7 @@
 MuJoCo: it clears the window without touching it and lands upright; the left and right legs
 stay symmetric; a too-weak feed-forward makes the check report a failure.
 
-Real physics and the real optimizer (jumpnav.jump, default options): no stand-ins.
+Real physics and the real optimizer (jumpnav.jump, ``transfer_options()``): no stand-ins.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from jumpnav.cli.main import main
 from jumpnav.control.jump_gains import JumpGains
 from jumpnav.control.jump_reference import load_reference
 from jumpnav.jump.optimize import optimize_jump
+from jumpnav.jump.options import transfer_options
 from jumpnav.jump.trajectory import save_npz
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import load_params
@@ -28,7 +29,7 @@ NAMES = joint_names()
 @pytest.fixture(scope="module")
 def paper_case(tmp_path_factory):
     params = load_params().with_payload(2.25)
-    res = optimize_jump(params, Window(0.13, 0.60), verify=False)
+    res = optimize_jump(params, Window(0.13, 0.60), transfer_options(), verify=False)
     d = tmp_path_factory.mktemp("paper_case")
     save_npz(res.trajectory, d / "trajectory.npz")
     (d / "summary.json").write_text(json.dumps({"payload_kg": 2.25}))
@@ -85,3 +86,17 @@ def test_cli_simulate_writes_summary_and_figure(paper_case, capsys):
     assert saved["window_contacts"] == 0 and saved["payload_kg"] == 2.25
     assert set(saved["max_joint_error_rad"]) == set(NAMES)
     assert (d / "sim_tracking.png").stat().st_size > 20_000
+
+
+def test_robustness_batch_does_not_regress(paper_case):
+    """Ten seeded perturbed trials (mass, payload, friction 0.4-1.0, strength, latency,
+    touchdown timing) of the paper's case. The plans before the transfer options succeeded in
+    14 % of 100 trials (jump_sim benchmark); with them (torque margin, pitch at touchdown, sill and
+    trunk margins) 30-40 % succeed, and the failures are the trials with
+    friction below ~0.6. At least 3 of these 10 must succeed."""
+    from jumpnav.sim.jump_robustness import run_robustness
+
+    params, ref, _ = paper_case
+    rep = run_robustness(params, ref, trials=10, seed=0)
+    assert rep.trials == 10
+    assert rep.success_rate >= 0.3, rep.failures

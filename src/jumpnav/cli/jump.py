@@ -52,18 +52,30 @@ def add_window_args(p: argparse.ArgumentParser, sill_required: bool = True, head
 
 def add_solver_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--clearance", type=finite_nonneg, default=None, metavar="M",
-                   help="margin d_min kept from both bars [m] (default 0.02)")
+                   help="margin d_min kept from the bars [m] (default 0.02; the sill: --feet-clearance)")
     p.add_argument("--max-iter", type=int, default=None, metavar="N", help="IPOPT iteration limit")
+    p.add_argument("--transfer", action="store_true",
+                   help="plan for the 3D robot in MuJoCo: torque margin 12 %%, 4 cm from the sill, |pitch| <= 10 deg "
+                        "at touchdown, trunk >= 10 cm above the floor (jumpnav.jump.options.transfer_options)")
+    p.add_argument("--torque-margin", type=finite_nonneg, default=None, metavar="F",
+                   help="fraction of the torque limits the plan leaves for feedback (default 0; --transfer: 0.12)")
+    p.add_argument("--feet-clearance", type=finite_nonneg, default=None, metavar="M",
+                   help="margin kept from the sill, where feet and shanks pass, if above --clearance [m] "
+                        "(--transfer: 0.04)")
 
 
 def jump_options(args):
-    from jumpnav.jump.options import JumpOptions
+    from jumpnav.jump.options import TRANSFER_DEFAULTS, JumpOptions
 
-    kw = {}
+    kw = dict(TRANSFER_DEFAULTS) if getattr(args, "transfer", False) else {}
     if getattr(args, "clearance", None) is not None:
         kw["clearance_m"] = args.clearance
     if getattr(args, "max_iter", None) is not None:
         kw["max_iter"] = args.max_iter
+    if getattr(args, "torque_margin", None) is not None:
+        kw["torque_margin"] = args.torque_margin
+    if getattr(args, "feet_clearance", None) is not None:
+        kw["d_min_feet_m"] = args.feet_clearance
     return JumpOptions(**kw)
 
 

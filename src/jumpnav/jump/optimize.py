@@ -86,7 +86,7 @@ def min_opening_m(params: RobotParams, options: JumpOptions) -> float:
 
     hull = BodyOutline.from_params(params).hull_points()
     thickness = float(hull[:, 1].max() - hull[:, 1].min())
-    return thickness + options.clearance_m + options.d_min_feet_m + 2 * options.link_radius_m
+    return thickness + options.clearance_m + max(options.d_min_feet_m, options.clearance_m) + 2 * options.link_radius_m
 
 
 def check_opening(params: RobotParams, window: Window, options: JumpOptions) -> None:
@@ -101,6 +101,14 @@ def check_opening(params: RobotParams, window: Window, options: JumpOptions) -> 
             f"is lower than the robot's thinnest profile plus margins, {need:.3f} m (trunk"
             f"{' and payload' if params.payload.present else ''} height + 2 x (d_min + link radius))",
             status="Infeasible_Window", details={"opening_m": opening, "min_opening_m": need})
+
+
+def relaxed_transfer_options(options: JumpOptions) -> JumpOptions:
+    """The options without the transfer constraints (torque margin, sill margin beyond d_min,
+    pitch at touchdown, landing at rest, trunk height, take-off friction below the paper's 0.5),
+    same variables: a continuation start."""
+    return options.updated(torque_margin=0.0, mu_takeoff=max(options.mu_takeoff, 0.5), d_min_feet_m=0.0, pitch_touchdown_max_rad=float("inf"),
+                           land_at_rest=False, min_trunk_height_m=0.0)
 
 
 def get_problem(params: RobotParams, options: JumpOptions) -> JumpProblem:
@@ -189,7 +197,20 @@ def optimize_jump(params: RobotParams, window: Window, options: JumpOptions | No
         sol = solve_nlp(prob, p, s.x, s.lam_x, s.lam_g, warm=True, progress=progress, settings=options)
     else:
         x0 = ballistic_guess(prob, window)
-        sol = solve_nlp(prob, p, x0, progress=progress, settings=options)
+        try:
+            sol = solve_nlp(prob, p, x0, progress=progress, settings=options)
+        except SolveError as first:
+            relaxed = relaxed_transfer_options(options)
+            if relaxed == options:
+                raise
+            # continuation: the same NLP without the transfer constraints (which the ballistic
+            # guess is far from) converges from the guess; its solution starts this one
+            try:
+                easy = solve_nlp(get_problem(params, relaxed), p, x0, progress=progress, settings=relaxed)
+            except SolveError:
+                raise first from None
+            sol = solve_nlp(prob, p, easy.x, progress=progress, settings=options)
+            sol.solve_time_s += easy.solve_time_s
     phases = phases_from_solution(prob, sol.x)
     traj = trajectory_from_phases(prob, phases, window)
     costs = prob.evaluate_costs(sol.x, p)

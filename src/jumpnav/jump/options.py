@@ -59,7 +59,9 @@ class JumpOptions:
         mu_landing: friction coefficient in phase 4, lower than take-off (paper IV-C) [-].
         grf_z_min_n, grf_z_max_n: bounds of a contact foot's normal force (lumped leg) [N].
         clearance_m: d_min, the margin kept between the robot and each bar [m].
-        d_min_feet_m: the margin kept from the lower bar (the sill) [m], where the feet and
+        (The transfer options below default to the paper's formulation; :func:`transfer_options`
+        gives the set measured best in MuJoCo.)
+        d_min_feet_m: the margin kept from the lower bar (the sill) if larger than d_min [m], where the feet and
             shanks pass: in MuJoCo the first contact of a failed jump is nearly always a rear
             foot or shank on the sill, so it gets a larger margin than d_min (also used by the
             half-planes that keep the robot before / past the window on the floor).
@@ -102,11 +104,11 @@ class JumpOptions:
     grf_z_min_n: float = 0.0
     grf_z_max_n: float = 400.0
     clearance_m: float = 0.02
-    d_min_feet_m: float = 0.04
-    torque_margin: float = 0.12
-    pitch_touchdown_max_rad: float = 0.17
-    land_at_rest: bool = True
-    min_trunk_height_m: float = 0.10
+    d_min_feet_m: float = 0.0
+    torque_margin: float = 0.0
+    pitch_touchdown_max_rad: float = math.inf
+    land_at_rest: bool = False
+    min_trunk_height_m: float = 0.0
     rolling_foot: bool = False
     delta_max_m: float = 0.0005
     link_radius_m: float = 0.02
@@ -172,6 +174,19 @@ class JumpOptions:
 
     def updated(self, **changes) -> "JumpOptions":
         return replace(self, **changes)
+
+
+TRANSFER_DEFAULTS = {"torque_margin": 0.12, "d_min_feet_m": 0.04, "pitch_touchdown_max_rad": 0.17,
+                     "min_trunk_height_m": 0.10}
+"""The transfer options measured best in MuJoCo on the paper's case (docs/jump_optimization.md):
+robustness 14 % -> 37 % (30 trials). land_at_rest (50 %) and rolling_foot are not in it: with
+the first the plan fails the independent check, with the second MuJoCo fails (see the docs)."""
+
+
+def transfer_options(**changes) -> JumpOptions:
+    """JumpOptions with :data:`TRANSFER_DEFAULTS` (and ``changes``) for plans that must run on
+    the 3D robot in MuJoCo."""
+    return JumpOptions(**{**TRANSFER_DEFAULTS, **changes})
 
 
 def options_from_dict(raw: Mapping[str, Any]) -> JumpOptions:

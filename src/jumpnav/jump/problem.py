@@ -232,7 +232,7 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
     roll = opt.rolling_foot
     d_safe = opt.clearance_m + opt.link_radius_m
     # per bar (lower = sill, upper = head): the feet and shanks pass the sill with d_min_feet
-    d_bars = (opt.d_min_feet_m + opt.link_radius_m, d_safe)
+    d_bars = (max(opt.d_min_feet_m, opt.clearance_m) + opt.link_radius_m, d_safe)
     d_floor_side = max(opt.d_min_feet_m, opt.clearance_m) + opt.link_radius_m
     trunk_bottom = BodyOutline.from_params(params).body_corners[[0, 3]]
     prev = None

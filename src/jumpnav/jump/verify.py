@@ -335,9 +335,9 @@ def verify_jump(params: RobotParams, options: JumpOptions, traj: Trajectory,
     if len(sill):
         ds, ts, ps = min_clearance(model, outline, traj.q, traj.t, sill, options.link_radius_m)
         rep.min_sill_clearance_nodes_m = ds
-        if ds < options.d_min_feet_m - CLEARANCE_TOL_M:
+        if ds < max(options.d_min_feet_m, options.clearance_m) - CLEARANCE_TOL_M:
             rep.failures.append(f"clearance from the sill at the nodes {ds * 1000:.1f} mm ({ps} at t = {ts:.3f} s) "
-                                f"is below d_min_feet = {options.d_min_feet_m * 1000:.0f} mm")
+                                f"is below the sill margin {max(options.d_min_feet_m, options.clearance_m) * 1000:.0f} mm")
     zb = [float(np.min(qq[1] + outline.body_corners @ rot(qq[2])[1])) for qq in traj.q]
     rep.min_trunk_height_m = min(zb)
     if options.min_trunk_height_m > 0 and rep.min_trunk_height_m < options.min_trunk_height_m - CLEARANCE_TOL_M:
