@@ -182,7 +182,7 @@ class JumpOptions:
 TRANSFER_DEFAULTS = {"torque_margin": 0.12, "d_min_feet_m": 0.04, "pitch_touchdown_max_rad": 0.17,
                      "min_trunk_height_m": 0.10}
 """The transfer options measured best in MuJoCo on the paper's case (docs/jump_optimization.md):
-robustness 14 % -> 37 % (30 trials). land_at_rest (50 %) and rolling_foot are not in it: with
+robustness 14 % -> 34 % (100 trials, benchmarks/results/jump_sim.md). land_at_rest (50 %) and rolling_foot are not in it: with
 the first the plan fails the independent check, with the second MuJoCo fails (see the docs)."""
 
 
