@@ -32,10 +32,16 @@ class Fake:
 
 
 def test_request_is_padded_and_rounded(tmp_path):
-    lib = JumpLibrary(tmp_path, 2.25, cfg=JumpLibraryConfig(sill_margin_m=0.02, head_margin_m=0.03))
+    lib = JumpLibrary(tmp_path, 2.25, cfg=JumpLibraryConfig(sill_margin_m=0.02, head_margin_m=0.03, tolerance_m=0.0))
     r = lib.request_for(0.131, 0.05, 0.604)
     assert r.sill_m == pytest.approx(0.16) and r.head_m == pytest.approx(0.57) and r.depth_m == pytest.approx(0.05)
     assert lib.request_for(0.13, 0.01, float("inf")).head_m == pytest.approx(1.2)
+    # by default, measurements within 5 mm of a step round to it (the jump's d_min absorbs that)
+    lib = JumpLibrary(tmp_path / "d", 2.25)
+    r = lib.request_for(0.1319, 0.0545, 0.5958)
+    assert (r.sill_m, r.head_m, r.depth_m) == (pytest.approx(0.13), pytest.approx(0.60), pytest.approx(0.05))
+    r = lib.request_for(0.1361, 0.0561, 0.5939)
+    assert (r.sill_m, r.head_m, r.depth_m) == (pytest.approx(0.14), pytest.approx(0.59), pytest.approx(0.06))
 
 
 def test_optimize_verify_cache_and_reuse(tmp_path):

@@ -61,3 +61,44 @@ def test_box_side_seen_from_below_is_tall():
     h2 = h.copy()
     h2[2, 2] = 0.0          # alone, it is a low obstacle
     assert classify(NavMaps(h2, np.full((5, 5), np.inf), 0.1, (0.0, 0.0)))[2, 1] == LOW
+
+
+def scanned_window_ahead(noisy: bool):
+    """The window-ahead world scanned along its start-goal line by the simulated cameras (default
+    noise and drift, or none), as the navigation sees it: its maps and its buffer of low points."""
+    from pathlib import Path
+
+    from jumpnav.behavior.nav_maps import PointBuffer, from_terrain
+    from jumpnav.mapping.scan import scan_world
+    from jumpnav.mapping.terrain import TerrainParams
+    from jumpnav.perception import DepthCameraParams, TrackingCameraParams
+    from jumpnav.robot.params import load_params
+    from jumpnav.world import load_world
+
+    world = load_world(Path(__file__).resolve().parents[2] / "worlds" / "window-ahead.yaml")
+    kw = {} if noisy else dict(camera=DepthCameraParams(noise_coeff_per_m=0.0), tracking=TrackingCameraParams.perfect())
+    res = scan_world(world, load_params(), seed=0, keep_frames=True,
+                     terrain_params=TerrainParams(jumpable_height_m=0.40), **kw)
+    low, high = PointBuffer(z_range_m=(0.02, 0.45)), PointBuffer(z_range_m=(0.32, 1.3))
+    for _stamp, pts_cam, wfb, _vel in res.frames:
+        T = wfb @ res.body_from_camera
+        pts = np.asarray(pts_cam, float).reshape(-1, 3) @ T[:3, :3].T + T[:3, 3]
+        low.add(pts, sensor_xyz=T[:3, 3])
+        high.add(pts, sensor_xyz=T[:3, 3])
+    return world, from_terrain(res.mapper.maps()), low, high
+
+
+@pytest.mark.parametrize("noisy", [True, False])
+def test_sensed_sill_is_the_bar_top_not_the_highest_noisy_return(noisy):
+    # the map's height is the highest return of a cell rounded up to 1 cm (0.14 m here, 0.15-0.16 m
+    # in the paper room's closed loop): the sill must come from the bar's points, within 5 mm
+    world, m, low, high = scanned_window_ahead(noisy)
+    win = world.windows[0]
+    cls = classify(m)
+    path = np.array([world.start[:2], world.goal_m])
+    ob, cells = obstacle_ahead(path, cls, m, 3.0, points=low, overhead_points=high)
+    assert ob is not None
+    map_sill = float(np.nanmax(m.height[cells[:, 0], cells[:, 1]]))
+    assert map_sill >= win.sill_m + 0.005           # the upper bound the map gives ...
+    assert abs(ob.sill_m - win.sill_m) <= 0.005     # ... and the measured bar top
+    assert abs(ob.clearance_m - win.head_m) <= 0.005  # the map's clearance is rounded down to 1 cm

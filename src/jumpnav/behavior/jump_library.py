@@ -100,7 +100,13 @@ class JumpLibraryConfig:
     measurements share a jump; min_depth_m: the smallest bar depth optimized for [m];
     sill_variants_m: when a jump fails its MuJoCo verification, jumps over a sill this much
     higher (which clear the measured one too) are tried in turn [m]; min_opening_m: a window whose
-    opening (head - sill) is smaller has no jump [m] (the robot's body is ~0.25 m high)."""
+    opening (head - sill) is smaller has no jump [m] (the robot's body is ~0.25 m high);
+    tolerance_m: a measured sill, depth or clearance within this of a rounding step is rounded to
+    that step rather than outwards past it [m]: the sensed bar top, depth and underside are good to
+    a few millimetres with the cameras' default noise (see
+    :func:`jumpnav.behavior.obstacles.refine_with_points`), and every verified jump keeps the
+    optimizer's d_min (0.02 m) from both bars, which absorbs that much (0 rounds strictly
+    outwards)."""
 
     sill_margin_m: float = 0.0
     head_margin_m: float = 0.0
@@ -108,6 +114,7 @@ class JumpLibraryConfig:
     min_depth_m: float = 0.05
     sill_variants_m: tuple = (0.0, 0.02, 0.04)
     min_opening_m: float = 0.25
+    tolerance_m: float = 0.005
 
     def __post_init__(self):
         for k, v in asdict(self).items():
@@ -162,12 +169,13 @@ class JumpLibrary:
         c = self.cfg
         step = c.round_m if c.round_m > 0 else 1e-3
         # measurements are good to a millimetre at best: round to it before rounding outwards
-        sill = math.ceil(round(sill_m + c.sill_margin_m, 3) / step - 1e-6) * step
+        tol = c.tolerance_m
+        sill = math.ceil((round(sill_m + c.sill_margin_m, 3) - tol) / step - 1e-6) * step
         if clearance_m is None or not math.isfinite(clearance_m):
             head = NO_OVERHEAD_HEAD_M
         else:
-            head = math.floor(round(clearance_m - c.head_margin_m, 3) / step + 1e-6) * step
-        depth = max(c.min_depth_m, math.ceil(round(depth_m, 3) / step - 1e-6) * step)
+            head = math.floor((round(clearance_m - c.head_margin_m, 3) + tol) / step + 1e-6) * step
+        depth = max(c.min_depth_m, math.ceil((round(depth_m, 3) - tol) / step - 1e-6) * step)
         return JumpRequest(round(sill, 4), round(max(head, sill + 1e-3), 4), round(depth, 4), self.payload_kg)
 
     def lookup(self, req: JumpRequest) -> JumpEntry | None:

@@ -192,6 +192,7 @@ class SensorMapper:
                                                                         min_room_m=min_room_m))
         self.mount = self.camera.mount_transform()
         self.low_points = PointBuffer(z_range_m=(0.02, max_jump_sill_m + 0.05))
+        self.overhead_points = PointBuffer(z_range_m=(0.02 + min_room_m, max_jump_sill_m + min_room_m + 0.6))
         self.estimate = None
         self._dirty = True
         self._maps: NavMaps | None = None
@@ -207,7 +208,9 @@ class SensorMapper:
         self.mapper.integrate_camera(frame.points_cam, wfb, self.mount, label=f"t={data.time:.2f}s")
         T = wfb @ self.mount
         pts = np.asarray(frame.points_cam, float).reshape(-1, 3)
-        self.low_points.add(pts @ T[:3, :3].T + T[:3, 3])
+        wpts = pts @ T[:3, :3].T + T[:3, 3]
+        self.low_points.add(wpts, sensor_xyz=T[:3, 3])
+        self.overhead_points.add(wpts, sensor_xyz=T[:3, 3])
         self._dirty = True
         return True
 
@@ -226,29 +229,44 @@ class SensorMapper:
 
 
 class PointBuffer:
-    """The most recent world-frame points of low obstacles (``z_range_m``), at most ``capacity``;
-    they locate a bar inside its map cells (:func:`jumpnav.behavior.obstacles.refine_with_points`)."""
+    """The most recent world-frame points of low obstacles (``z_range_m``), at most ``capacity``,
+    each with the horizontal distance from the sensor that took it [m] and the number of its
+    frame (rows of ``data``: x, y, z, range, frame); they locate a bar inside its map cells and
+    measure its top (:func:`jumpnav.behavior.obstacles.refine_with_points`)."""
 
     def __init__(self, z_range_m=(0.02, 0.45), capacity: int = 200_000):
         self.z_range_m = z_range_m
         self.capacity = int(capacity)
-        self.xyz = np.zeros((0, 3))
+        self.data = np.zeros((0, 5))
+        self._frames = 0
 
-    def add(self, pts: np.ndarray) -> None:
+    @property
+    def xyz(self) -> np.ndarray:
+        return self.data[:, :3]
+
+    def add(self, pts: np.ndarray, sensor_xyz=None) -> None:
+        """Add one frame's points (N, 3) in the world frame; ``sensor_xyz``: where the sensor was
+        (its range to each point is then kept, else NaN)."""
         pts = pts[np.all(np.isfinite(pts), axis=1)]
         pts = pts[(pts[:, 2] >= self.z_range_m[0]) & (pts[:, 2] <= self.z_range_m[1])]
+        self._frames += 1
         if len(pts):
-            self.xyz = np.vstack([self.xyz, pts])[-self.capacity:]
+            if sensor_xyz is None:
+                rng = np.full(len(pts), np.nan)
+            else:
+                rng = np.linalg.norm(pts[:, :2] - np.asarray(sensor_xyz, float)[:2], axis=1)
+            rows = np.column_stack([pts, rng, np.full(len(pts), float(self._frames))])
+            self.data = np.vstack([self.data, rows])[-self.capacity:]
 
     def in_cells(self, maps: "NavMaps", cells: np.ndarray) -> np.ndarray:
-        """The points whose map cell is one of ``cells`` (K, 2)."""
-        if not len(self.xyz) or not len(cells):
-            return np.zeros((0, 3))
-        r = np.floor((self.xyz[:, 1] - maps.origin_m[1]) / maps.resolution_m).astype(int)
-        c = np.floor((self.xyz[:, 0] - maps.origin_m[0]) / maps.resolution_m).astype(int)
+        """The points (K, 5: x, y, z, range, frame) whose map cell is one of ``cells`` (K, 2)."""
+        if not len(self.data) or not len(cells):
+            return np.zeros((0, 5))
+        r = np.floor((self.data[:, 1] - maps.origin_m[1]) / maps.resolution_m).astype(int)
+        c = np.floor((self.data[:, 0] - maps.origin_m[0]) / maps.resolution_m).astype(int)
         mask = np.zeros(maps.shape, dtype=bool)
         mask[cells[:, 0], cells[:, 1]] = True
         ok = (r >= 0) & (r < maps.shape[0]) & (c >= 0) & (c < maps.shape[1])
-        sel = np.zeros(len(self.xyz), dtype=bool)
+        sel = np.zeros(len(self.data), dtype=bool)
         sel[ok] = mask[r[ok], c[ok]]
-        return self.xyz[sel]
+        return self.data[sel]

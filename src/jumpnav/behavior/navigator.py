@@ -341,7 +341,8 @@ class Navigator:
                 if len(path) and not in_jump:
                     wp, _ = waypoint_ahead(path, pose[:2], cfg.global_planner.lookahead_m)
                     ob, ob_cells = obstacle_ahead(path, classes, maps, cfg.state_machine.detect_distance_m,
-                                                  getattr(self.mapper, "low_points", None))
+                                                  getattr(self.mapper, "low_points", None),
+                                                  getattr(self.mapper, "overhead_points", None))
                     # decide on an obstacle only once its measurement has settled: the same
                     # obstacle, sill and clearance within 1 cm, for obstacle_settle_s
                     if ob is not None:

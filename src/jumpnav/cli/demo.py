@@ -7,9 +7,10 @@ and walks on to the goal, all in one MuJoCo simulation. The report folder holds 
 log.npz, the Fig. 5-like snapshots, the top view, the jump's Fig. 6 and the video when a
 renderer is available.
 
-The cameras are noise-free by default: the 0.13 m sill with 2.25 kg is at the robot's limit, and
-with the default range noise the map's maximum height reads the sill 2-3 cm too high, for which
-no jump with this payload passes its MuJoCo verification (``--sensor-noise`` shows that case).
+The cameras have their default (realistic) noise and drift; ``--perfect-sensing`` turns them off.
+The sill is measured as a high quantile of the sensed points on the bar, not the map's maximum
+height (which reads the 0.13 m sill 2-3 cm high with noise, too high for any verified jump with
+this payload; see :func:`jumpnav.behavior.obstacles.refine_with_points`).
 """
 
 from __future__ import annotations
@@ -40,8 +41,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_payload_arg(p, default=2.25)
     p.add_argument("--out", type=Path, default=Path("demo-report"), help="report folder (default demo-report)")
     p.add_argument("--world", type=Path, help=f"world file (default worlds/{PAPER_ROOM})")
+    p.add_argument("--perfect-sensing", action="store_true",
+                   help="cameras without noise or drift (default: their realistic noise and drift)")
     p.add_argument("--sensor-noise", action="store_true",
-                   help="cameras with their default noise and drift (default: noise-free, see docs/navigation.md)")
+                   help="deprecated: realistic sensor noise is now the default (this flag does nothing)")
     p.add_argument("--video", action="store_true", help="also render demo.mp4 when a renderer exists")
     p.add_argument("--jump-cache", type=Path, metavar="DIR", help="folder of verified jumps")
     p.set_defaults(func=_demo)
@@ -58,7 +61,7 @@ def _demo(args) -> int:
     video = None
     if args.video:
         video = args.out / "demo.mp4"
-    summary = run_world(world, params, args.out, video=video, perfect_sensing=not args.sensor_noise,
+    summary = run_world(world, params, args.out, video=video, perfect_sensing=args.perfect_sensing,
                         cache=args.jump_cache)
     (args.out / "summary.json").write_text(json.dumps(summary, indent=2))
     ok = summary["reached_goal"] and summary["jumps"] >= 1 and summary["collisions"] == 0 and summary["falls"] == 0

@@ -28,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_json_arg(p)
     p.add_argument("--video", type=Path, metavar="FILE.mp4", help="render a video (needs an offscreen renderer)")
     p.add_argument("--perfect-sensing", action="store_true",
-                   help="no sensor noise or drift (the maps come from the world geometry within sensor range)")
+                   help="cameras without noise or drift (default: their realistic noise and drift); the maps still come from the simulated depth camera")
     p.add_argument("--walking-only", action="store_true", help="never jump")
     p.add_argument("--max-time", type=finite_pos, metavar="S", help="simulated time limit [s]")
     p.add_argument("--jump-cache", type=Path, metavar="DIR",
