@@ -37,3 +37,12 @@ def test_bad_input_exit_2_and_no_output(tmp_path, capsys, text, msg):
     assert rc == 2
     assert msg.lower() in capsys.readouterr().err.lower()
     assert not out.exists()
+
+
+@pytest.mark.parametrize("cmd", [["demo"], ["navigate", "w.yaml", "--out", "o"]])
+def test_sensing_is_realistic_unless_perfect_sensing(cmd):
+    from jumpnav.cli.main import build_parser
+
+    parser = build_parser()
+    assert parser.parse_args(cmd).perfect_sensing is False
+    assert parser.parse_args(cmd + ["--perfect-sensing"]).perfect_sensing is True
