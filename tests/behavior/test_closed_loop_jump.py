@@ -1,5 +1,5 @@
 """The closed loop with a jump: a wall whose only opening is a window a few metres ahead. The robot
-senses it (simulated cameras, no noise), gets a jump optimized and verified in MuJoCo for the
+senses it (simulated cameras, with their default noise and drift and without), gets a jump optimized and verified in MuJoCo for the
 measured window, walks to the take-off point, stands, jumps through without touching the window,
 lands, and walks on to its goal — one MuJoCo simulation of the 3D robot under its torque limits."""
 
@@ -25,12 +25,13 @@ WALL_WINDOW = {
 
 
 @pytest.mark.slow
-def test_wall_with_window_one_jump_no_collision(tmp_path):
+@pytest.mark.parametrize("perfect", [True, False], ids=["perfect-sensing", "default-noise"])
+def test_wall_with_window_one_jump_no_collision(tmp_path, perfect):
     world = world_from_dict(WALL_WINDOW)
     params = load_params()
     backends = JumpBackends(world_params(world, params), require_optimizer_check=False)
     library = JumpLibrary(tmp_path / "jumps", world.payload_kg, backends.optimize, backends.verify)
-    cfg = NavigatorConfig(perfect_sensing=True, max_sim_time_s=40.0)
+    cfg = NavigatorConfig(perfect_sensing=perfect, max_sim_time_s=40.0)
     r = Navigator(world, params, library, cfg).run()
     s = r.summary
     assert s["reached_goal"], (s, r.events)
