@@ -4,9 +4,9 @@
 height ``height`` [m] (0 bare floor, NaN unknown) and the overhead ``clearance`` [m] above that
 obstacle (inf when nothing is above, NaN unknown), rows along y, columns along x, ``origin`` the
 lower-left corner of cell (0, 0). It comes from the sensing and mapping pipeline
-(:func:`from_terrain`, for :class:`jumpnav.mapping.terrain.TerrainMaps`) or, with
-``--perfect-sensing`` when no sensor pipeline is available, from the world's geometry
-(:func:`truth_maps`), revealed only within the depth camera's range as the robot moves.
+(:func:`from_terrain`, for :class:`jumpnav.mapping.terrain.TerrainMaps`). :func:`truth_maps`
+gives the exact maps of a world's geometry, for tests and for checking generated worlds; the
+navigation itself never reads them.
 
 :func:`classify` turns heights into the planner's cell classes: FREE (walkable: lower than
 ``step_m``), LOW (a low obstacle with room above: a candidate for a jump) and TALL (neither walked
@@ -18,7 +18,7 @@ a tall obstacle whose top the camera has not seen yet). Unknown cells are FREE f
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -106,36 +106,6 @@ def window_cells(maps: NavMaps, classes: np.ndarray) -> np.ndarray:
     """Low cells with an overhead surface seen above them (a window's sill)."""
     return (classes == LOW) & np.isfinite(maps.clearance)
 
-
-@dataclass
-class TruthMapper:
-    """Maps from the world's geometry, revealed within ``range_m`` of the robot (a stand-in for
-    the depth camera when the sensing pipeline is not used)."""
-
-    full: NavMaps
-    range_m: float = 4.0
-    revealed: np.ndarray = field(default=None)
-
-    def __post_init__(self):
-        if self.revealed is None:
-            self.revealed = np.zeros(self.full.shape, dtype=bool)
-        self._xy = self.full.centers(np.argwhere(np.ones(self.full.shape, bool))).reshape(*self.full.shape, 2)
-        self._version = 0
-
-    def update(self, robot_xy) -> bool:
-        """Reveal the cells within range; True when the map changed."""
-        d = np.linalg.norm(self._xy - np.asarray(robot_xy, float)[:2], axis=2)
-        new = (d <= self.range_m) & ~self.revealed
-        if new.any():
-            self.revealed |= new
-            self._version += 1
-            return True
-        return False
-
-    def maps(self) -> NavMaps:
-        h = np.where(self.revealed, self.full.height, np.nan)
-        c = np.where(self.revealed, self.full.clearance, np.nan)
-        return NavMaps(h, c, self.full.resolution_m, self.full.origin_m, self._version)
 
 
 def truth_maps(world, resolution_m: float = 0.1, min_room_m: float = 0.30) -> NavMaps:

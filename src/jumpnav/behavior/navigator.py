@@ -33,7 +33,7 @@ import numpy as np
 from scipy import ndimage
 
 from jumpnav.behavior.jump_library import JumpEntry, JumpLibrary
-from jumpnav.behavior.nav_maps import (LOW, TALL, ClassifyConfig, NavMaps, SensorMapper, TruthMapper, classify, truth_maps,
+from jumpnav.behavior.nav_maps import (LOW, TALL, ClassifyConfig, NavMaps, SensorMapper, classify,
                                        window_cells)
 from jumpnav.behavior.obstacles import obstacle_ahead
 from jumpnav.behavior.state_machine import Mode, ObstacleAhead, Phase, StateMachine, StateMachineConfig
@@ -71,10 +71,9 @@ class NavigatorConfig:
     after (None: 40 s + 4 s per metre of straight-line distance); no_path_patience_s: stop after
     this long without a path [s]; sensor_range_m: how far the map grows around the robot [m];
     walking_only: never jump (every low obstacle is untraversable); obstacle_settle_s: a low
-    obstacle's measurement must stay the same this long before a jump is chosen for it [s]; sensing: "cameras" (the
-    simulated depth and tracking cameras feed the voxel map; the planners use the tracking
-    camera's pose) or "truth" (the world's geometry revealed within sensor_range_m, simulator
-    pose); perfect_sensing: cameras without noise or drift; seed: sensor noise seed."""
+    obstacle's measurement must stay the same this long before a jump is chosen for it [s]; the simulated
+    depth and tracking cameras always feed the voxel map, and the planners use the tracking
+    camera's pose; perfect_sensing: cameras without noise or drift; seed: sensor noise seed."""
 
     plan_rate_hz: float = 20.0
     walking_rate_hz: float = 500.0
@@ -85,7 +84,6 @@ class NavigatorConfig:
     sensor_range_m: float = 4.0
     walking_only: bool = False
     obstacle_settle_s: float = 1.0
-    sensing: str = "cameras"
     perfect_sensing: bool = False
     seed: int = 0
     global_planner: GlobalPlannerConfig = field(default_factory=GlobalPlannerConfig)
@@ -98,8 +96,6 @@ class NavigatorConfig:
             v = getattr(self, k)
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(f"NavigatorConfig.{k} must be finite and > 0, got {v}")
-        if self.sensing not in ("cameras", "truth"):
-            raise ParameterError(f"NavigatorConfig.sensing must be 'cameras' or 'truth', got {self.sensing!r}")
 
 
 @dataclass
@@ -188,12 +184,9 @@ class Navigator:
         self.gp = GlobalPlanner(self.cfg.global_planner)
         self.lp = LocalPlanner(self.cfg.local_planner)
         self.sm = StateMachine(self._select_jump, self.cfg.state_machine)
-        if self.cfg.sensing == "cameras":
-            self.mapper = SensorMapper(self.model, world, perfect=self.cfg.perfect_sensing, seed=self.cfg.seed,
-                                       min_room_m=self.cfg.classify.min_room_m,
-                                       max_jump_sill_m=self.cfg.classify.max_jump_sill_m)
-        else:
-            self.mapper = TruthMapper(truth_maps(world, self.cfg.global_planner.resolution_m), self.cfg.sensor_range_m)
+        self.mapper = SensorMapper(self.model, world, perfect=self.cfg.perfect_sensing, seed=self.cfg.seed,
+                                   min_room_m=self.cfg.classify.min_room_m,
+                                   max_jump_sill_m=self.cfg.classify.max_jump_sill_m)
         self.limiter = TorqueLimiter(self.params)
         self.walking = WalkingController(self.params, self.model)
         self.banned = np.zeros(self.mapper.maps().shape, dtype=bool)
@@ -265,7 +258,6 @@ class Navigator:
         jc: JumpController | None = None
         jump_t0 = 0.0
         jump_logs: list[dict] = []
-        jump_started_t = None
         jumps, falls = 0, 0
         contacts, contact_pairs = 0, set()
         pair_steps: dict = {}
@@ -403,7 +395,6 @@ class Navigator:
                         jlog = {k: [] for k in JUMP_LOG_FIELDS}
                         jlog["ref_t_s"] = jump_t0 + jc.jump_start_s
                         jump_logs.append(jlog)
-                        jump_started_t = t
                         jumps += 1
                         flight_seen = False
                     if decision.phase == Phase.POST_JUMP:
@@ -538,11 +529,9 @@ class Navigator:
             "reason": reason,
             "payload_kg": self.params.payload.mass_kg if self.params.payload.present else 0.0,
             "walking_only": cfg.walking_only,
-            "sensing": ("simulated depth + tracking cameras -> voxel map" + (" (no noise, no drift)"
-                        if cfg.perfect_sensing else "")) if cfg.sensing == "cameras"
-            else f"world geometry revealed within {cfg.sensor_range_m:g} m",
-            "pose_source": "tracking camera (planning); simulator state (walking / jump control)"
-            if cfg.sensing == "cameras" else "simulator state",
+            "sensing": "simulated depth + tracking cameras -> voxel map"
+            + (" (no noise, no drift)" if cfg.perfect_sensing else ""),
+            "pose_source": "tracking camera (planning); simulator state (walking / jump control)",
             "planning_tick_ms_median": round(1e3 * float(np.median(plan_times)), 3) if plan_times else None,
             "local_planner_solve_ms_median": round(1e3 * float(np.median(lp_times)), 3) if lp_times else None,
             "mpc_solve_ms_median": round(1e3 * float(np.median(self.walking.solve_times_s)), 3)

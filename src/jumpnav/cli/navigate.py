@@ -80,7 +80,7 @@ def make_library(params, payload_kg: float, cache: Path | None, progress):
 
 
 def run_world(world, params, out: Path, *, walking_only=False, max_time=None, cache=None, video=None,
-              progress=info, perfect_sensing=False, library=None, sensing="cameras", seed=0) -> dict:
+              progress=info, perfect_sensing=False, library=None, seed=0) -> dict:
     """Run one world and write its report into ``out``; returns the summary."""
     from jumpnav.behavior.navigator import Navigator, NavigatorConfig
     from jumpnav.viz.navigation import snapshots_figure, topview_figure
@@ -101,7 +101,7 @@ def run_world(world, params, out: Path, *, walking_only=False, max_time=None, ca
             _n[0] += 1
             if _n[0] % every == 0:
                 recorder.capture(model, data)
-    cfg = NavigatorConfig(walking_only=walking_only, max_sim_time_s=max_time, sensing=sensing,
+    cfg = NavigatorConfig(walking_only=walking_only, max_sim_time_s=max_time,
                           perfect_sensing=perfect_sensing, seed=seed)
     nav = Navigator(world, params, library, cfg, progress=progress, frame_cb=frame_cb)
     progress(f"navigating {world.name}: start {list(world.start)}, goal {list(world.goal_m)}, payload "

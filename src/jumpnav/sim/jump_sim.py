@@ -21,12 +21,12 @@ from dataclasses import asdict, dataclass, field
 import mujoco
 import numpy as np
 
-from jumpnav.control.jump_controller import CONTROL_DT_S, STAGES, JumpController, trunk_pitch
+from jumpnav.control.jump_controller import CONTROL_DT_S, JumpController, trunk_pitch
 from jumpnav.control.jump_gains import JumpGains
 from jumpnav.control.jump_reference import JumpReference
 from jumpnav.errors import ParameterError
 from jumpnav.robot.mjcf import home_qpos
-from jumpnav.robot.params import JOINTS, LEGS, RobotParams
+from jumpnav.robot.params import LEGS, RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex, joint_names
 from jumpnav.sim.jump_scene import WindowScene, build_window_scene
