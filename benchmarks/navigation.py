@@ -34,16 +34,16 @@ def main() -> None:
     if not args.skip_demo:
         world = dataclasses.replace(load_world(find_world(PAPER_ROOM)), payload_kg=2.25)
         with tempfile.TemporaryDirectory() as tmp:
-            s = run_world(world, params, Path(tmp) / "demo", perfect_sensing=True)
-        lines += ["## Demo: paper room, 2.25 kg payload, simulated cameras (noise-free)", "",
+            s = run_world(world, params, Path(tmp) / "demo", perfect_sensing=False)
+        lines += ["## Demo: paper room, 2.25 kg payload, simulated cameras (default noise and drift)", "",
                   "| reached goal | final distance [m] | jumps | collisions | falls | sim time [s] | wall time [s] | "
                   "real-time factor | reason |", "|---|---|---|---|---|---|---|---|---|",
                   f"| {s['reached_goal']} | {s['final_distance_m']} | {s['jumps']} | {s['collisions']} | {s['falls']} | "
                   f"{s['sim_time_s']} | {s['wall_time_s']} | {s['realtime_factor']} | {s['reason']} |", "",
                   "Target: reaches the goal with one jump, no collision, no fall.", ""]
     t0 = time.perf_counter()
-    res = bench_navigation(params, args.worlds, args.seed, progress=info, perfect_sensing=True)
-    lines += [f"## Generated worlds: {args.worlds} (seeds {args.seed}..{args.seed + args.worlds - 1}), noise-free cameras, "
+    res = bench_navigation(params, args.worlds, args.seed, progress=info, perfect_sensing=False)
+    lines += [f"## Generated worlds: {args.worlds} (seeds {args.seed}..{args.seed + args.worlds - 1}), cameras with default noise and drift, "
               "no payload", "",
               f"- success with jumping: **{res['success_rate_jumping']:.0%}** (target >= 95 %)",
               f"- success walking only: {res['success_rate_walking_only']:.0%}",
