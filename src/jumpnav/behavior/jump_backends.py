@@ -36,11 +36,15 @@ class JumpBackends:
     """Optimizer and verifier for :class:`jumpnav.behavior.jump_library.JumpLibrary`."""
 
     def __init__(self, params: RobotParams, distance_m: float | None = None, progress=None,
-                 require_optimizer_check: bool = True):
+                 require_optimizer_check: bool = True, options=None):
         """``require_optimizer_check``: refuse a solution that fails the optimizer's own
         independent check (re-integration, exact clearance, limits). When False such a solution
         still goes on to the MuJoCo verification, which alone decides, and the check's failures
-        are kept in its summary."""
+        are kept in its summary. ``options``: the optimizer's JumpOptions (default
+        :func:`jumpnav.jump.options.transfer_options`, the plans made to run on the 3D robot)."""
+        from jumpnav.jump.options import transfer_options
+
+        self.options = options if options is not None else transfer_options()
         self.require_optimizer_check = require_optimizer_check
         self.params = params
         self.distance_m = distance_m
@@ -64,11 +68,11 @@ class JumpBackends:
                         distance_m=self.distance_m or DEFAULT_DISTANCE_M)
         warm = self._last_result if (self._last_result is not None and self._last_result.params is params) else None
         try:
-            result = optimize_jump(params, window, warm_from=warm)
+            result = optimize_jump(params, window, self.options, warm_from=warm)
         except SolveError:
             if warm is None:
                 raise
-            result = optimize_jump(params, window)
+            result = optimize_jump(params, window, self.options)
         if not result.success and self.require_optimizer_check:
             raise SolveError("the optimized jump failed its independent check: "
                              + "; ".join(result.verification.failures), status="verification")
