@@ -24,7 +24,7 @@ import numpy as np
 
 from scipy import ndimage
 
-from jumpnav.errors import ParameterError
+from jumpnav.validation import require_positive
 
 
 @dataclass
@@ -72,10 +72,7 @@ class ClassifyConfig:
     min_room_m: float = 0.30
 
     def __post_init__(self):
-        for k in ("step_m", "max_jump_sill_m", "min_room_m"):
-            v = getattr(self, k)
-            if not (math.isfinite(v) and v > 0):
-                raise ParameterError(f"ClassifyConfig.{k} must be finite and > 0, got {v}")
+        require_positive(self, ("step_m", "max_jump_sill_m", "min_room_m"))
 
 
 FREE, LOW, TALL = 0, 1, 2

@@ -43,7 +43,8 @@ from jumpnav.control.joint_pd import joint_pd
 from jumpnav.control.jump_gains import JumpGains
 from jumpnav.control.jump_reference import load_reference
 from jumpnav.control.walking import VelocityCommand, WalkingController, rpy_from_rotation
-from jumpnav.errors import ParameterError, SolveError
+from jumpnav.errors import SolveError
+from jumpnav.validation import require_positive
 from jumpnav.planning.global_planner import GlobalPlanner, GlobalPlannerConfig, waypoint_ahead
 from jumpnav.planning.local_planner import LocalPlanner, LocalPlannerConfig
 from jumpnav.robot.params import RobotParams
@@ -92,10 +93,7 @@ class NavigatorConfig:
     classify: ClassifyConfig = field(default_factory=ClassifyConfig)
 
     def __post_init__(self):
-        for k in ("plan_rate_hz", "walking_rate_hz", "replan_period_s", "goal_tolerance_m", "no_path_patience_s", "sensor_range_m"):
-            v = getattr(self, k)
-            if not (math.isfinite(v) and v > 0):
-                raise ParameterError(f"NavigatorConfig.{k} must be finite and > 0, got {v}")
+        require_positive(self, ("plan_rate_hz", "walking_rate_hz", "replan_period_s", "goal_tolerance_m", "no_path_patience_s", "sensor_range_m"))
 
 
 @dataclass

@@ -22,7 +22,7 @@ from enum import Enum, IntEnum
 import numpy as np
 
 from jumpnav.behavior.jump_library import JumpEntry
-from jumpnav.errors import ParameterError
+from jumpnav.validation import require_positive
 
 
 class Mode(IntEnum):
@@ -79,9 +79,7 @@ class StateMachineConfig:
     approach_timeout_s: float = 20.0
 
     def __post_init__(self):
-        for k, v in self.__dict__.items():
-            if not (math.isfinite(v) and v > 0):
-                raise ParameterError(f"StateMachineConfig.{k} must be finite and > 0, got {v}")
+        require_positive(self, self.__dict__)
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from jumpnav.errors import ParameterError
+from jumpnav.validation import require_positive
 from jumpnav.robot.params import GRAVITY_M_S2
 
 
@@ -39,10 +40,7 @@ class SwingSettings:
     kd: float = 15.0
 
     def __post_init__(self):
-        for name in ("apex_m", "max_offset_m", "kp_xy", "kp_z", "kd"):
-            v = getattr(self, name)
-            if not (np.isfinite(v) and v > 0):
-                raise ParameterError(f"SwingSettings.{name} must be finite and > 0, got {v!r}")
+        require_positive(self, ("apex_m", "max_offset_m", "kp_xy", "kp_z", "kd"))
         if not (0.0 <= self.touchdown_depth_m < 0.05):
             raise ParameterError(f"SwingSettings.touchdown_depth_m must be in [0, 0.05) m, got {self.touchdown_depth_m!r}")
         for name in ("xy_fraction", "xy_fraction_fast"):

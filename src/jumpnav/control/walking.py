@@ -35,6 +35,7 @@ from jumpnav.control.mpc import ConvexMpc, MpcSettings, reference_trajectory
 from jumpnav.control.srb_model import SrbDynamics, rigid_body, rz
 from jumpnav.control.swing import SwingSettings, raibert_footholds, swing_points
 from jumpnav.errors import ParameterError, SolveError
+from jumpnav.validation import require_positive
 from jumpnav.robot.params import RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex
@@ -137,11 +138,8 @@ class WalkingSettings:
     fall: FallCriteria = field(default_factory=FallCriteria)
 
     def __post_init__(self):
-        for name in ("accel_m_s2", "yaw_accel_rad_s2", "standup_fold_s", "standup_rise_s", "standup_kp",
-                     "settle_time_s", "turn_gain", "turn_tolerance_rad", "position_lead_max_m", "yaw_lead_max_rad"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0):
-                raise ParameterError(f"WalkingSettings.{name} must be finite and > 0, got {v!r}")
+        require_positive(self, ("accel_m_s2", "yaw_accel_rad_s2", "standup_fold_s", "standup_rise_s", "standup_kp",
+                     "settle_time_s", "turn_gain", "turn_tolerance_rad", "position_lead_max_m", "yaw_lead_max_rad"))
         for name in ("stance_kd", "joint_kd", "standup_kd", "settle_speed_m_s", "settle_rate_rad_s"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):

@@ -27,6 +27,7 @@ import numpy as np
 from scipy import ndimage
 
 from jumpnav.errors import ParameterError
+from jumpnav.validation import require_positive
 from jumpnav.planning.astar import astar_grid
 
 
@@ -42,10 +43,7 @@ class GlobalPlannerConfig:
     lookahead_m: float = 0.3
 
     def __post_init__(self):
-        for k in ("resolution_m", "inflation_m", "near_jump_radius_m", "lookahead_m"):
-            v = getattr(self, k)
-            if not (math.isfinite(v) and v > 0):
-                raise ParameterError(f"GlobalPlannerConfig.{k} must be finite and > 0, got {v}")
+        require_positive(self, ("resolution_m", "inflation_m", "near_jump_radius_m", "lookahead_m"))
         if self.near_jump_radius_m > self.inflation_m:
             raise ParameterError("GlobalPlannerConfig.near_jump_radius_m must be <= inflation_m")
 

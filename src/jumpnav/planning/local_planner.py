@@ -35,6 +35,7 @@ import osqp
 from scipy import sparse
 
 from jumpnav.errors import ParameterError, SolveError
+from jumpnav.validation import require_positive
 
 
 @dataclass(frozen=True)
@@ -59,9 +60,7 @@ class LocalPlannerConfig:
     def __post_init__(self):
         if not (isinstance(self.nodes, int) and self.nodes >= 3):
             raise ParameterError(f"LocalPlannerConfig.nodes must be an int >= 3, got {self.nodes!r}")
-        for k, v in self.__dict__.items():
-            if k != "nodes" and not (math.isfinite(v) and v > 0):
-                raise ParameterError(f"LocalPlannerConfig.{k} must be finite and > 0, got {v}")
+        require_positive(self, [k for k in self.__dict__ if k != "nodes"])
 
 
 @dataclass(frozen=True)
