@@ -152,3 +152,57 @@ def test_friction_compensation_follows_the_desired_speed(params):
         fric = params.actuator.joint_dry_friction_nm
         assert np.sign(extra) == sign and fric * 0.99 < abs(extra) < fric + 0.1
         assert ff_on[NAMES.index("FR_hip")] == ff_off[NAMES.index("FR_hip")]  # the hip does not move
+
+
+def test_height_feedback_is_minus_jacobian_transpose_of_the_rear_foot_force(params, ref):
+    """The rear-feet height feedback equals -J^T f with MuJoCo's own foot-site Jacobian: joint
+    torques that make each rear foot push the trunk up with f_z / 2 (world vertical)."""
+    import mujoco
+
+    from jumpnav.robot.mjcf import build_scene_model, home_qpos
+
+    model = build_scene_model(params)
+    data = mujoco.MjData(model)
+    qpos = home_qpos(params)
+    pitch = 0.3
+    qpos[3:7] = [np.cos(pitch / 2), 0.0, np.sin(pitch / 2), 0.0]  # nose down by 0.3 rad (+y)
+    qpos[7:] += np.tile([0.0, 0.2, -0.3], 4)
+    data.qpos[:] = qpos
+    mujoco.mj_forward(model, data)
+    c = JumpController(params, ref, JumpGains())
+    c.bind(model)
+    q = data.qpos[c._qpos_adr]
+    fz = 50.0
+    tau = c._rear_feet_torques(q, pitch, fz)
+    for leg in ("RL", "RR"):
+        jac = np.zeros((3, model.nv))
+        mujoco.mj_jacSite(model, data, jac, None, model.site(f"{leg}_foot_site").id)
+        dofs = [model.jnt_dofadr[model.joint(f"{leg}_{j}").id] for j in ("hip", "knee")]
+        want = -jac[:, dofs].T @ np.array([0.0, 0.0, fz / 2])
+        got = tau[[NAMES.index(f"{leg}_hip"), NAMES.index(f"{leg}_knee")]]
+        np.testing.assert_allclose(got, want, atol=1e-9)
+    front = [NAMES.index(f"{leg}_{j}") for leg in ("FL", "FR") for j in ("abad", "hip", "knee")]
+    assert np.all(tau[front] == 0)
+
+
+def test_height_feedback_only_in_the_rear_feet_phase(params, ref):
+    g = JumpGains(pitch_kp=0.0, pitch_kd=0.0, height_kp=100.0, height_kd=10.0)
+    c = JumpController(params, ref, g)
+    c.start(0.0, q_stand=planar_to_legs(ref.q[:1, 3:])[0])
+    r = c.ref
+    q = planar_to_legs(ref.q[:1, 3:])[0]
+    for phase, active in ((1, False), (2, True), (3, False)):
+        k = int(np.flatnonzero(r.phase == phase)[len(np.flatnonzero(r.phase == phase)) // 2])
+        t = c.jump_start_s + k * r.dt_s
+        plain = c.compute_from_state(q, np.zeros(12), t, 0.0, 0.0)
+        low = c.compute_from_state(q, np.zeros(12), t, 0.0, 0.0, r.q[k, 1] - 0.02, r.qd[k, 1])
+        assert np.any(plain != low) == active, phase
+
+
+def test_gain_and_landing_settings_are_checked():
+    with pytest.raises(ParameterError, match="landing_mode must be one of balance"):
+        JumpGains(landing_mode="bounce")
+    with pytest.raises(ParameterError, match="touchdown_after"):
+        JumpGains(touchdown_after=1.2)
+    with pytest.raises(ParameterError, match="height_kd"):
+        JumpGains(height_kd=-1.0)

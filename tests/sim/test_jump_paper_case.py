@@ -56,6 +56,18 @@ def test_paper_case_clears_without_touching_and_lands(nominal, paper_case):
     assert np.all(np.abs(log.tau) <= limits + 1e-9)
 
 
+def test_balance_landing_takes_over_at_the_measured_touchdown(nominal):
+    res, log, _ = nominal
+    # the first foot contact (MuJoCo) and the controller's switch to the balance stand agree
+    assert res.landing_switch_s is not None and res.touchdown_s is not None
+    assert abs(res.landing_switch_s - res.touchdown_s) <= 0.0025
+    t_rel = log.t_s - log.ref_t_s
+    after = t_rel > res.landing_switch_s + 0.002
+    assert np.all(np.isnan(log.q_des[after]))  # the joints have no desired values any more
+    assert np.all(np.isfinite(log.q_des[t_rel < res.landing_switch_s - 0.002]))
+    assert log.stage[-1] == 5  # the balance stand reported the robot standing still
+
+
 def test_left_and_right_legs_stay_symmetric(nominal):
     _, log, _ = nominal
     in_jump = (log.stage >= 1) & (log.stage <= 4)

@@ -11,8 +11,13 @@
 * Before the jump the robot goes smoothly from the pose it stands in to the trajectory's
   first pose (the crouch), fading in the static torques that hold that pose
   (:mod:`jumpnav.control.jump_statics`), and holds it a moment.
-* After the trajectory a stand controller brings the joints back to the pose the robot
-  stood in when the controller started, and holds it.
+* Landing (``JumpGains.landing_mode``): by default ("balance") the touchdown is taken from
+  the foot contacts, and from then on the force-based balance stand of the walking
+  controller (convex MPC) lands and holds the robot; "absorb" and "plan" are joint-space
+  landings at the planned touchdown time, after which a stand controller brings the joints
+  back to the pose the robot stood in when the controller started, and holds it.
+* Additions to eq. 18 in the rear-feet phase: trunk-pitch feedback on the back hips and
+  trunk-height feedback through the rear legs' Jacobians (``JumpGains``).
 
 The whole timeline (crouch, jump, stand) is built once in :meth:`JumpController.start`,
 as arrays on the 1 kHz grid, so :meth:`JumpController.compute` is an index and one PD line.
@@ -38,6 +43,7 @@ import numpy as np
 from jumpnav.control.jump_gains import JumpGains, PhaseGains
 from jumpnav.control.jump_reference import PHASE_NAMES, JumpReference
 from jumpnav.control.jump_statics import static_lumped_torques
+from jumpnav.control.walking import WalkingController
 from jumpnav.errors import ModelError, ParameterError
 from jumpnav.robot.params import JOINTS, LEGS, RobotParams
 
@@ -110,6 +116,11 @@ class JumpController:
         self.ref = reference.resample(self.dt_s)
         self._qpos_adr: np.ndarray | None = None
         self._dof_adr: np.ndarray | None = None
+        self._walk: WalkingController | None = None
+        self._walk_model = None
+        self._balancing = False
+        self.touchdown_s: float | None = None
+        """Time from :meth:`start` of the touchdown the "balance" landing detected [s] (None before)."""
         self._t0: float | None = None
         self._last_k = 0
         self._jump_arrays()
@@ -119,7 +130,7 @@ class JumpController:
         n_c, n_s = int(round(g.crouch_s / dt_s)), int(round(g.settle_s / dt_s))
         n_b = max(int(round(g.stand_blend_s / dt_s)), 1)
         n_j = len(self._jump_q)
-        if g.landing_mode == "absorb":
+        if g.landing_mode != "plan":
             n_j = int(np.flatnonzero(self._jump_stage == 4)[0]) + max(int(round(g.landing_s / dt_s)), 1)
         self.timeline_duration_s = (n_c + n_s + n_j + n_b - 1) * self.dt_s
         """Time from :meth:`start` until the stand pose is reached and held [s]."""
@@ -152,6 +163,8 @@ class JumpController:
         self._jump_stage = r.phase.astype(int)  # 1..4 -> STAGES index
         self._jump_pitch = r.q[:, 2].copy()
         self._jump_pitch_rate = r.qd[:, 2].copy()
+        self._jump_height = r.q[:, 1].copy()
+        self._jump_height_rate = r.qd[:, 1].copy()
         # trunk torque +M (nose down) is a back-hip torque -M, shared by the two back legs
         self._pitch_w = np.array([0.0 if (leg[0] == "F" or j != "hip") else -0.5
                                   for leg in LEGS for j in JOINTS])
@@ -170,6 +183,12 @@ class JumpController:
             raise ModelError("model has no free joint (the trunk must float)")
         self._root_qpos = int(model.jnt_qposadr[root[0]])
         self._root_dof = int(model.jnt_dofadr[root[0]])
+        trunk = int(model.jnt_bodyid[root[0]])
+        self._foot_geoms = np.array([model.geom(f"{leg}_foot").id for leg in LEGS])
+        self._robot_geom = model.body_rootid[model.geom_bodyid] == model.body_rootid[trunk]
+        if self.gains.landing_mode == "balance" and (self._walk is None or self._walk_model is not model):
+            self._walk = WalkingController(self.params, model)
+            self._walk_model = model
 
     def start(self, t0_s: float, data: mujoco.MjData | None = None, q_stand: np.ndarray | None = None) -> None:
         """Begin the crouch at time ``t0_s`` from the pose the robot is in.
@@ -187,6 +206,8 @@ class JumpController:
             raise ParameterError(f"q_stand must be 12 finite joint angles, got shape {q_stand.shape}")
         self._t0 = float(t0_s)
         self._last_k = 0
+        self._balancing = False
+        self.touchdown_s = None
         self._build_timeline(q_stand)
 
     def _build_timeline(self, q_stand: np.ndarray) -> None:
@@ -213,7 +234,8 @@ class JumpController:
         j_q, j_qd, j_ff = self._jump_q, self._jump_qd, self._jump_ff
         j_kp, j_kd, j_st = self._jump_kp, self._jump_kd, self._jump_stage
         j_p, j_pr = self._jump_pitch, self._jump_pitch_rate
-        if g.landing_mode == "absorb":
+        j_z, j_zr = self._jump_height, self._jump_height_rate
+        if g.landing_mode != "plan":
             k4 = int(np.flatnonzero(j_st == 4)[0])
             n_l = max(int(round(g.landing_s / dt)), 1)
             u_l = np.arange(n_l) / n_l
@@ -233,6 +255,8 @@ class JumpController:
             j_st = np.concatenate([j_st[:k4], np.full(n_l, 4)])
             j_p = np.concatenate([j_p[:k4], np.zeros(n_l)])
             j_pr = np.concatenate([j_pr[:k4], np.zeros(n_l)])
+            j_z = np.concatenate([j_z[:k4], np.zeros(n_l)])
+            j_zr = np.concatenate([j_zr[:k4], np.zeros(n_l)])
         # stand: from the last pose back to the standing pose, feed-forward blended to the
         # static torques of the standing pose, gains blended to the stand gains
         n_b = max(int(round(g.stand_blend_s / dt)), 1)
@@ -255,6 +279,14 @@ class JumpController:
         self._pitch = np.concatenate([np.zeros(n_c + n_s), j_p, np.zeros(n_b)])
         self._pitch_rate = np.concatenate([np.zeros(n_c + n_s), j_pr, np.zeros(n_b)])
         self._pitch_on = (self._stage == 2) & (g.pitch_kp > 0 or g.pitch_kd > 0)
+        self._height = np.concatenate([np.zeros(n_c + n_s), j_z, np.zeros(n_b)])
+        self._height_rate = np.concatenate([np.zeros(n_c + n_s), j_zr, np.zeros(n_b)])
+        self._height_on = (self._stage == 2) & (g.height_kp > 0 or g.height_kd > 0)
+        k3 = np.flatnonzero(self._stage == 3)
+        k4 = np.flatnonzero(self._stage == 4)
+        n_flight = (k4[0] - k3[0]) if (k3.size and k4.size) else 0
+        self._k_touchdown_min = (k3[0] + int(g.touchdown_after * n_flight)) if k3.size else len(self._stage)
+        self._k_touchdown_max = (k4[0] + int(round(g.touchdown_wait_s / dt))) if k4.size else len(self._stage)
         self.jump_start_s = (n_c + n_s) * dt
         """Time from :meth:`start` to the first sample of the trajectory [s]."""
         self.jump_end_s = (n_c + n_s + n_j - 1) * dt
@@ -275,29 +307,94 @@ class JumpController:
         return self._q[k], self._qd[k], self._ff[k], self._kp[k], self._kd[k]
 
     def compute_from_state(self, q: np.ndarray, qd: np.ndarray, t_s: float,
-                           pitch: float | None = None, pitch_rate: float | None = None) -> np.ndarray:
+                           pitch: float | None = None, pitch_rate: float | None = None,
+                           height: float | None = None, height_rate: float | None = None) -> np.ndarray:
         """Eq. 18 for 12 measured joint angles and speeds at time ``t_s`` -> 12 torques [N m]
         (not yet clamped to the motors: pass them through a TorqueLimiter).
 
-        ``pitch`` [rad, nose down positive] and ``pitch_rate`` [rad/s] of the trunk are used
-        only by the optional pitch feedback of the rear-feet phase (JumpGains.pitch_kp/kd)."""
+        ``pitch`` [rad, nose down positive], ``pitch_rate`` [rad/s], ``height`` [m] and
+        ``height_rate`` [m/s] of the trunk are used only by the rear-feet phase's feedback
+        (JumpGains.pitch_kp/kd, height_kp/kd). Without the MuJoCo data the landing is the
+        joint-space timeline (the "balance" mode plays its "absorb" part); :meth:`compute`
+        does the contact-triggered balance landing."""
         k = self._index(t_s)
         self._last_k = k
+        if self._balancing:
+            raise ParameterError("the balance landing has begun: call compute(data, t), which runs the balance stand")
         tau = self._ff[k] + self._kp[k] * (self._q[k] - q) + self._kd[k] * (self._qd[k] - qd)
+        g = self.gains
         if self._pitch_on[k] and pitch is not None:
-            g = self.gains
             m = g.pitch_kp * (self._pitch[k] - pitch) + g.pitch_kd * (self._pitch_rate[k] - (pitch_rate or 0.0))
             tau = tau + m * self._pitch_w
+        if self._height_on[k] and height is not None and pitch is not None:
+            fz = self.params.total_mass_kg * (g.height_kp * (self._height[k] - height)
+                                              + g.height_kd * (self._height_rate[k] - (height_rate or 0.0)))
+            tau = tau + self._rear_feet_torques(q, pitch, fz)
+        return tau
+
+    def _rear_feet_torques(self, q: np.ndarray, pitch: float, fz_n: float) -> np.ndarray:
+        """Joint torques that make the two rear feet push the trunk up with ``fz_n`` in total
+        (world vertical), each foot half: tau = -J^T f, J the sagittal foot Jacobian in the
+        trunk frame (foot x, z of the hip and knee angles, Cheetah-Software convention)."""
+        l1, l2 = self.params.leg.hip.length_m, self.params.leg.knee.length_m
+        c, s = math.cos(pitch), math.sin(pitch)
+        f_body = 0.5 * fz_n * np.array([-s, c])  # world (0, f) in the trunk frame (pitch about +y)
+        tau = np.zeros(12)
+        for i, leg in enumerate(LEGS):
+            if leg[0] != "R":
+                continue
+            h, kn = q[3 * i + 1], q[3 * i + 2]
+            c1, s1, c12, s12 = math.cos(h), math.sin(h), math.cos(h + kn), math.sin(h + kn)
+            jac = np.array([[-(l1 * c1 + l2 * c12), -l2 * c12], [l1 * s1 + l2 * s12, l2 * s12]])
+            tau[3 * i + 1:3 * i + 3] = -jac.T @ f_body
         return tau
 
     def compute(self, data: mujoco.MjData, t_s: float | None = None) -> np.ndarray:
-        """Eq. 18 on the joints of ``data`` at time ``t_s`` (default ``data.time``)."""
-        if self._qpos_adr is None:
+        """12 joint torques for the state in ``data`` at time ``t_s`` (default ``data.time``):
+        eq. 18 with the rear-feet feedback, and in the "balance" mode, from the first foot
+        contact after the middle of the flight (or the planned touchdown plus
+        ``touchdown_wait_s``), the walking controller's balance stand."""
+        if self._qpos_adr is None or (self._walk is None and self.gains.landing_mode == "balance"):
             self.bind(data.model)
         t = data.time if t_s is None else t_s
-        pitch, rate = trunk_pitch(data.qpos[self._root_qpos:self._root_qpos + 7],
-                                  data.qvel[self._root_dof:self._root_dof + 6])
-        return self.compute_from_state(data.qpos[self._qpos_adr], data.qvel[self._dof_adr], t, pitch, rate)
+        if self.gains.landing_mode == "balance":
+            k = self._index(t)
+            if not self._balancing and k >= self._k_touchdown_min and (
+                    k >= self._k_touchdown_max or self.feet_on_ground(data)):
+                self._begin_balance(data, t, k)
+            if self._balancing:
+                self._last_k = k
+                tau = self._walk.compute(data, t)
+                if self._stage[k] != 5 and self._walk.standing_still():
+                    self._stage[k:] = 5
+                return tau
+        root_q = data.qpos[self._root_qpos:self._root_qpos + 7]
+        root_v = data.qvel[self._root_dof:self._root_dof + 6]
+        pitch, rate = trunk_pitch(root_q, root_v)
+        return self.compute_from_state(data.qpos[self._qpos_adr], data.qvel[self._dof_adr], t, pitch, rate,
+                                       float(root_q[2]), float(root_v[2]))
+
+    def feet_on_ground(self, data: mujoco.MjData) -> bool:
+        """True if a foot touches anything that is not the robot (MuJoCo's contacts, as a foot
+        contact sensor or a contact estimator would report it)."""
+        n = data.ncon
+        if n == 0:
+            return False
+        g = data.contact.geom[:n]
+        foot = np.isin(g, self._foot_geoms)
+        other = ~self._robot_geom[g[:, ::-1]]
+        return bool(np.any(foot & other))
+
+    def _begin_balance(self, data: mujoco.MjData, t: float, k: int) -> None:
+        g = self.gains
+        self._walk.catch(data, t, lead_s=g.landing_lead_s)
+        self._balancing = True
+        self.touchdown_s = k * self.dt_s
+        # from here on the joints have no desired values: the balance stand commands forces
+        self._q[k:] = np.nan
+        self._qd[k:] = np.nan
+        self._ff[k:] = np.nan
+        self._stage[k:] = 4
 
     @property
     def phase(self) -> str:
@@ -309,6 +406,16 @@ class JumpController:
         return STAGES[int(self._stage[self._index(t_s)])]
 
     @property
+    def balancing(self) -> bool:
+        """True once the "balance" landing has taken over (the walking controller's stand)."""
+        return self._balancing
+
+    @property
     def done(self) -> bool:
-        """True once the stand pose is reached (the controller keeps holding it)."""
-        return self._t0 is not None and self._last_k >= len(self._stage) - 1
+        """True once the robot stands: the stand pose reached (joint-space landings) or the
+        balance stand still (the "balance" landing); the controller keeps holding it."""
+        if self._t0 is None:
+            return False
+        if self._balancing:
+            return bool(self._stage[self._last_k] == 5)
+        return self._last_k >= len(self._stage) - 1

@@ -8,8 +8,9 @@ joints are held at zero with their own gains throughout.
 
 Defaults started from the published Mini Cheetah playback (MIT Cheetah-Software jump
 controllers: Kp 10, Kd 1 during the jump, Kp 20-25, Kd 1.5-2 on landing) and were tuned in
-MuJoCo (docs/jump_control.md): Kp 20 / Kd 1 in the stance phases, trunk-pitch feedback in
-the rear-feet phase, joint-friction compensation, and the "absorb" landing. :func:`paper_gains` gives the paper's controller
+MuJoCo (docs/jump_control.md): Kp 20 / Kd 1 in the stance phases, trunk-pitch and
+trunk-height feedback in the rear-feet phase, joint-friction compensation, and the
+contact-triggered "balance" landing. :func:`paper_gains` gives the paper's controller
 (eq. 18 only, the plan's landing, lambda 0.5) for comparison.
 """
 
@@ -46,6 +47,10 @@ class PhaseGains:
         return PhaseGains(*((1 - s) * getattr(self, f.name) + s * getattr(other, f.name) for f in fields(self)))
 
 
+LANDING_MODES = ("balance", "absorb", "plan")
+"""How the jump controller lands (see :attr:`JumpGains.landing_mode`)."""
+
+
 @dataclass(frozen=True)
 class JumpGains:
     """Everything the jump controller can be tuned with.
@@ -67,12 +72,32 @@ class JumpGains:
             during the rear-feet phase (an addition to eq. 18, 0 = the paper's controller):
             with only the rear feet down, the pitch is not fixed by the joint angles, and an
             error in it at take-off becomes a rotation error over the whole flight.
-        landing_mode: "plan" (the paper: the plan's landing phase, gains interpolated, feed-
-            forward x lambda) or "absorb" (from the planned touchdown, a smooth move from the
-            touchdown pose to the standing pose over ``landing_s``, gains interpolated from
-            landing_start to landing_end, the feed-forward blended from lambda x the plan's
-            touchdown torque to the standing pose's static torques).
-        landing_s: duration of the "absorb" landing [s].
+        height_kp [1/s^2], height_kd [1/s]: trunk-height feedback in the rear-feet phase (an
+            addition to eq. 18, 0 = off): a vertical ground force total mass x (height_kp
+            e_z + height_kd e_vz), shared by the rear feet and made by their joints through
+            the leg Jacobian (tau = -J^T f). In MuJoCo the last 50 ms of the push-off give
+            ~15 % less upward speed than planned (the rolling foot balls, the soft contact);
+            the feedback spends the plan's torque margin on it.
+        landing_mode: "balance" (the default: at the touchdown measured from the foot
+            contacts, the force-based balance stand of the walking controller takes over, with
+            its position target ahead of the moving body, see
+            :meth:`jumpnav.control.walking.WalkingController.catch`; needs
+            :meth:`JumpController.compute` with the MuJoCo data), "plan" (the paper: the plan's
+            landing phase, gains interpolated, feed-forward x lambda) or "absorb" (from the
+            planned touchdown, a smooth move from the touchdown pose to the standing pose over
+            ``landing_s``, gains interpolated from landing_start to landing_end, the
+            feed-forward blended from lambda x the plan's touchdown torque to the standing
+            pose's static torques).
+        landing_s: duration of the "absorb" landing [s] (and of the held stand in the joint
+            timeline of the "balance" mode).
+        touchdown_after: the "balance" landing accepts a foot contact as the touchdown only
+            after this fraction of the planned flight time [-] (a rear foot brushing the floor
+            at lift-off is not a landing).
+        touchdown_wait_s: with no contact by the planned touchdown plus this time, the
+            "balance" landing takes over anyway [s].
+        landing_lead_s: the balance stand's first position target is the trunk position plus
+            this time x its velocity at touchdown [s] (where the body can stop; re-anchored
+            where it is once it is slow).
         friction_compensation: add the joints' dry friction and viscous damping (from the
             robot parameters) along the desired joint speed to the feed-forward torque of the
             jump; the planar plan has no joint friction, and in the flight and the swing of the
@@ -93,21 +118,30 @@ class JumpGains:
     settle_s: float = 0.2
     stand_blend_s: float = 0.4
     pitch_kp: float = 100.0
-    pitch_kd: float = 0.0
-    landing_mode: str = "absorb"
+    pitch_kd: float = 8.0
+    height_kp: float = 200.0
+    height_kd: float = 40.0
+    landing_mode: str = "balance"
     landing_s: float = 0.4
     friction_compensation: bool = True
+    touchdown_after: float = 0.5
+    touchdown_wait_s: float = 0.06
+    landing_lead_s: float = 0.25
 
     def __post_init__(self):
         for name in ("all_feet", "rear_feet", "flight", "landing_start", "landing_end", "stand"):
             if not isinstance(getattr(self, name), PhaseGains):
                 raise ParameterError(f"{name} must be PhaseGains, got {type(getattr(self, name)).__name__}")
-        for name in ("abad_kp", "abad_kd", "crouch_s", "settle_s", "stand_blend_s", "pitch_kp", "pitch_kd"):
+        for name in ("abad_kp", "abad_kd", "crouch_s", "settle_s", "stand_blend_s", "pitch_kp", "pitch_kd",
+                     "height_kp", "height_kd", "touchdown_wait_s", "landing_lead_s"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ParameterError(f"{name} must be a finite number >= 0, got {v!r}")
-        if self.landing_mode not in ("plan", "absorb"):
-            raise ParameterError(f"landing_mode must be 'plan' or 'absorb', got {self.landing_mode!r}")
+        if self.landing_mode not in LANDING_MODES:
+            raise ParameterError(f"landing_mode must be one of {', '.join(LANDING_MODES)}, got {self.landing_mode!r}")
+        if not (isinstance(self.touchdown_after, (int, float)) and 0.0 <= self.touchdown_after < 1.0):
+            raise ParameterError(f"touchdown_after must be a fraction of the flight in [0, 1), got "
+                                 f"{self.touchdown_after!r}")
         if not (isinstance(self.landing_s, (int, float)) and math.isfinite(self.landing_s) and self.landing_s > 0):
             raise ParameterError(f"landing_s must be a positive time in s, got {self.landing_s!r}")
         for name in ("landing_ff_scale", "ff_scale"):
@@ -129,4 +163,5 @@ def paper_gains() -> JumpGains:
     return JumpGains(all_feet=PhaseGains(10.0, 1.0, 10.0, 1.0), rear_feet=PhaseGains(10.0, 1.0, 10.0, 1.0),
                      flight=PhaseGains(10.0, 1.0, 10.0, 1.0), landing_start=PhaseGains(20.0, 1.5, 20.0, 1.5),
                      landing_end=PhaseGains(25.0, 2.0, 25.0, 2.0), landing_ff_scale=0.5, pitch_kp=0.0,
-                     pitch_kd=0.0, landing_mode="plan", friction_compensation=False)
+                     pitch_kd=0.0, height_kp=0.0, height_kd=0.0, landing_mode="plan",
+                     friction_compensation=False)

@@ -252,12 +252,33 @@ class WalkingController:
         self._foothold_ticks = 0
         self._t = t
         self.fall: str | None = None
+        self._anchor_speed: float | None = None
+        self.ground_z_m = 0.0
+        """Height of the ground the robot stands on [m] (0: the floor; :meth:`catch` measures it)."""
         low = x.p_origin[2] < 0.75 * self.params.standing_height_m()
         if low:
             self._begin_standup(x, t)
         else:
             self._mode = "stand"
         self._initialized = True
+
+    def catch(self, data: mujoco.MjData, t: float, lead_s: float = 0.25, anchor_speed_m_s: float = 0.3) -> None:
+        """Take over a moving robot on its feet (a jump's touchdown): balance stand at once, however
+        low the trunk is, with the position target ``lead_s`` x the body's horizontal velocity
+        ahead of it (where it can stop, not back where it touched down); once the body is slower
+        than ``anchor_speed_m_s`` the target is moved to where it is."""
+        if not (math.isfinite(anchor_speed_m_s) and anchor_speed_m_s > 0):
+            raise ParameterError(f"anchor_speed_m_s must be a finite speed > 0, got {anchor_speed_m_s!r}")
+        if not (math.isfinite(lead_s) and lead_s >= 0):
+            raise ParameterError(f"lead_s must be a finite time >= 0, got {lead_s!r}")
+        self.reset(data, t)
+        x = self.read_state(data)
+        self._mode = "stand"
+        self._p_des = x.p_com[:2] + lead_s * x.v_com[:2]
+        # the ground under the first foot down (a landing need not be at the take-off's height)
+        feet_b, _ = self.four.kinematics(x.q)
+        self.ground_z_m = float(np.min(x.p_origin[2] + feet_b @ x.R.T[:, 2]) - self.foot_z_m)
+        self._anchor_speed = float(anchor_speed_m_s)
 
     def set_mode(self, mode: str, yaw: float | None = None) -> None:
         """Request "stand" or "walk". ``yaw`` [rad, world] with "stand": turn in place to it first,
@@ -304,7 +325,8 @@ class WalkingController:
         x = self.read_state(data)
         self._update_yaw(x)
         if self.fall is None:
-            self.fall = fall_reason(float(x.p_origin[2]), x.R, self.s.fall) if self._mode != "standup" else None
+            self.fall = (fall_reason(float(x.p_origin[2] - self.ground_z_m), x.R, self.s.fall)
+                         if self._mode != "standup" else None)
         if self._mode == "standup":
             tau = self._standup_torques(x, t)
         else:
@@ -436,6 +458,9 @@ class WalkingController:
                                                                 -s.yaw_lead_max_rad, s.yaw_lead_max_rad))
         else:
             v_world = np.zeros(3)
+            if self._anchor_speed is not None and np.hypot(*x.v_com[:2]) < self._anchor_speed:
+                self._p_des = x.p_com[:2].copy()  # caught (see catch): stand where the body stopped
+                self._anchor_speed = None
         yaw_rate = self._cmd_filt[2] if self._mode == "walk" else 0.0
         sub = min(max(step_f - step, 0.0), 1.0)
         swing_phase = self._gait.swing_phase(step, sub)
@@ -500,10 +525,11 @@ class WalkingController:
         # slow integral action on height and level (model mismatch: leg dynamics, contact softness)
         ki, lim = self.s.trim_gain_per_s * s.dt_s, self.s.trim_max
         if self._mode == "walk":  # four feet down hold level and height without it
-            self._trim += np.clip(ki * (np.array([0.0, 0.0, self.com_height_m]) - x0[[0, 1, 5]]), -1e-3, 1e-3)
+            self._trim += np.clip(ki * (np.array([0.0, 0.0, self.ground_z_m + self.com_height_m]) - x0[[0, 1, 5]]),
+                                  -1e-3, 1e-3)
             self._trim = np.clip(self._trim, -lim, lim)
         ref = reference_trajectory(x0, np.append(self._p_des, 0.0), self._yaw_des, v_world, yaw_rate,
-                                   self.com_height_m + self._trim[2], s.horizon, s.dt_s)
+                                   self.ground_z_m + self.com_height_m + self._trim[2], s.horizon, s.dt_s)
         ref[:, 0:2] += self._trim[0:2]
         # feet relative to the COM predicted at each step (moving with the reference velocity)
         com_k = x.p_com[None, :] + np.cumsum(np.vstack([np.zeros((1, 3)), ref[:-1, 9:12]]), axis=0) * s.dt_s

@@ -21,7 +21,7 @@ from dataclasses import asdict, dataclass, field
 import mujoco
 import numpy as np
 
-from jumpnav.control.jump_controller import CONTROL_DT_S, JumpController, trunk_pitch
+from jumpnav.control.jump_controller import CONTROL_DT_S, JumpController
 from jumpnav.control.jump_gains import JumpGains
 from jumpnav.control.jump_reference import JumpReference
 from jumpnav.errors import ParameterError
@@ -146,6 +146,8 @@ class JumpSimResult:
             one joint command was cut by the torque limits.
         liftoff_s, touchdown_s: measured times from the trajectory's start [s] (None: not seen).
         planned_liftoff_s, planned_touchdown_s: the plan's [s].
+        landing_switch_s: when the controller's balance landing took over, from the
+            trajectory's start [s] (None: a joint-space landing, or not reached).
         max_roll_deg, max_pitch_deg: largest |roll|, |pitch| after touchdown [deg].
         wall_time_s, cpu_time_s, sim_time_s: cost of the simulation loop (wall clock and this
             process's CPU time, which other programs on the machine do not inflate) and the
@@ -168,6 +170,7 @@ class JumpSimResult:
     touchdown_s: float | None
     planned_liftoff_s: float
     planned_touchdown_s: float
+    landing_switch_s: float | None
     max_roll_deg: float
     max_pitch_deg: float
     body_ground_contacts: int
@@ -311,6 +314,7 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
     hist_q = np.tile(data.qpos, (hist_len, 1))
     hist_qd = np.zeros((hist_len, model.nv))
     h = 0
+    obs = mujoco.MjData(model) if lat_steps else data
 
     qpos_log = np.zeros((n_ctrl, model.nq))
     t_log = np.zeros(n_ctrl)
@@ -343,8 +347,12 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
         else:
             if i == 0:
                 ctrl.start(t, q_stand=q_home)
-            pitch, rate = trunk_pitch(qpos_obs[root_q:root_q + 7], qvel_obs[root_v:root_v + 6])
-            tau_cmd = ctrl.compute_from_state(q_obs, qd_obs, t, pitch, rate)
+            if lat_steps:  # the controller sees the state lat_steps physics steps old
+                obs.qpos[:] = qpos_obs
+                obs.qvel[:] = qvel_obs
+                obs.time = t
+                mujoco.mj_forward(model, obs)
+            tau_cmd = ctrl.compute(obs, t)
         tau = limiter.clamp(tau_cmd, qd_now)
         data.ctrl[act] = tau
         foot = 0.0
@@ -441,7 +449,8 @@ def _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_do
     cleared = bool(min(xs) > scene.window_x_max_m)
     # tracking
     names = joint_names()
-    err = np.abs(log.q_des - log.q)[in_jump]
+    # joint errors while the joints have desired values (not under the balance landing)
+    err = np.abs(log.q_des - log.q)[in_jump & np.all(np.isfinite(log.q_des), axis=1)]
     max_err = {n: float(err[:, i].max()) if err.size else 0.0 for i, n in enumerate(names)}
     k_ref = np.clip(np.round(t_rel[in_jump] / r.dt_s).astype(int), 0, len(r.t_s) - 1)
     base_err = np.abs(log.base[in_jump] - r.q[k_ref][:, :3]) if k_ref.size else np.zeros((1, 3))
@@ -474,6 +483,7 @@ def _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_do
         touchdown_s=touchdown,
         planned_liftoff_s=float(r.flight_start_s),
         planned_touchdown_s=float(planned_td),
+        landing_switch_s=None if ctrl.touchdown_s is None else float(ctrl.touchdown_s - ctrl.jump_start_s),
         max_roll_deg=max_roll,
         max_pitch_deg=max_pitch,
         body_ground_contacts=int(body_ground),
