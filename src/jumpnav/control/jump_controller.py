@@ -207,12 +207,14 @@ class JumpController:
         self._t0 = float(t0_s)
         self._last_k = 0
         self._balancing = False
+        self._hold = None
         self.touchdown_s = None
         self._build_timeline(q_stand)
 
     def _build_timeline(self, q_stand: np.ndarray) -> None:
         g, dt = self.gains, self.dt_s
         kp_stand, kd_stand = _gain_rows(g.stand, g.abad_kp, g.abad_kd)
+        self._kp_stand, self._kd_stand = kp_stand, kd_stand
         kp_1, kd_1 = _gain_rows(g.all_feet, g.abad_kp, g.abad_kd)
         # crouch: smooth move to the first pose, feed-forward faded in, then a settle with
         # the gains blended to the phase-1 gains
@@ -353,7 +355,9 @@ class JumpController:
         """12 joint torques for the state in ``data`` at time ``t_s`` (default ``data.time``):
         eq. 18 with the rear-feet feedback, and in the "balance" mode, from the first foot
         contact after the middle of the flight (or the planned touchdown plus
-        ``touchdown_wait_s``), the walking controller's balance stand."""
+        ``touchdown_wait_s``), the walking controller's balance stand; once that reports the
+        robot standing still, a joint hold where it stands (stand gains, the balance stand's
+        last torques as feed-forward), which costs a fraction of the MPC."""
         if self._qpos_adr is None or (self._walk is None and self.gains.landing_mode == "balance"):
             self.bind(data.model)
         t = data.time if t_s is None else t_s
@@ -364,9 +368,14 @@ class JumpController:
                 self._begin_balance(data, t, k)
             if self._balancing:
                 self._last_k = k
+                q, qd = data.qpos[self._qpos_adr], data.qvel[self._dof_adr]
+                if self._hold is not None:  # still: hold the joints with the balance stand's last torques
+                    q_hold, ff_hold = self._hold
+                    return ff_hold + self._kp_stand * (q_hold - q) - self._kd_stand * qd
                 tau = self._walk.compute(data, t)
-                if self._stage[k] != 5 and self._walk.standing_still():
+                if self._walk.standing_still():
                     self._stage[k:] = 5
+                    self._hold = (q.copy(), tau.copy())
                 return tau
         root_q = data.qpos[self._root_qpos:self._root_qpos + 7]
         root_v = data.qvel[self._root_dof:self._root_dof + 6]
