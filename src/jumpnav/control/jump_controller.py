@@ -49,6 +49,8 @@ from jumpnav.robot.params import JOINTS, LEGS, RobotParams
 
 CONTROL_DT_S = 0.001
 """Control period [s] (1 kHz, the paper's rate)."""
+HOLD_AFTER_S = 0.1
+"""How long the trunk must be slow before the balance landing hands over to the joint hold [s]."""
 STAGES = ("crouch",) + tuple(PHASE_NAMES[p] for p in (1, 2, 3, 4)) + ("stand",)
 """Names reported by :attr:`JumpController.phase`, in the order they happen."""
 
@@ -208,6 +210,7 @@ class JumpController:
         self._last_k = 0
         self._balancing = False
         self._hold = None
+        self._settled_since: float | None = None
         self.touchdown_s = None
         self._build_timeline(q_stand)
 
@@ -355,9 +358,10 @@ class JumpController:
         """12 joint torques for the state in ``data`` at time ``t_s`` (default ``data.time``):
         eq. 18 with the rear-feet feedback, and in the "balance" mode, from the first foot
         contact after the middle of the flight (or the planned touchdown plus
-        ``touchdown_wait_s``), the walking controller's balance stand; once that reports the
-        robot standing still, a joint hold where it stands (stand gains, the balance stand's
-        last torques as feed-forward), which costs a fraction of the MPC."""
+        ``touchdown_wait_s``), the walking controller's balance stand; once the trunk has
+        been slower than ``hold_speed_m_s`` / ``hold_rate_rad_s`` for HOLD_AFTER_S, a joint
+        hold where it stands (stand gains, the balance stand's last torques as feed-forward),
+        which costs a fraction of the MPC."""
         if self._qpos_adr is None or (self._walk is None and self.gains.landing_mode == "balance"):
             self.bind(data.model)
         t = data.time if t_s is None else t_s
@@ -373,9 +377,15 @@ class JumpController:
                     q_hold, ff_hold = self._hold
                     return ff_hold + self._kp_stand * (q_hold - q) - self._kd_stand * qd
                 tau = self._walk.compute(data, t)
-                if self._walk.standing_still():
-                    self._stage[k:] = 5
-                    self._hold = (q.copy(), tau.copy())
+                v = data.qvel[self._root_dof:self._root_dof + 6]
+                g = self.gains
+                if np.linalg.norm(v[:3]) < g.hold_speed_m_s and np.linalg.norm(v[3:]) < g.hold_rate_rad_s:
+                    self._settled_since = t if self._settled_since is None else self._settled_since
+                    if t - self._settled_since >= HOLD_AFTER_S:
+                        self._stage[k:] = 5
+                        self._hold = (q.copy(), tau.copy())
+                else:
+                    self._settled_since = None
                 return tau
         root_q = data.qpos[self._root_qpos:self._root_qpos + 7]
         root_v = data.qvel[self._root_dof:self._root_dof + 6]

@@ -95,6 +95,9 @@ class JumpGains:
             at lift-off is not a landing).
         touchdown_wait_s: with no contact by the planned touchdown plus this time, the
             "balance" landing takes over anyway [s].
+        hold_speed_m_s [m/s], hold_rate_rad_s [rad/s]: once the trunk's speed and rotation
+            rate have stayed below these for 0.1 s after a "balance" landing, the joints are held
+            where they are (stand gains, the balance stand's last torques as feed-forward).
         landing_lead_s: the balance stand's first position target is the trunk position plus
             this time x its velocity at touchdown [s] (where the body can stop; re-anchored
             where it is once it is slow).
@@ -127,13 +130,15 @@ class JumpGains:
     touchdown_after: float = 0.5
     touchdown_wait_s: float = 0.06
     landing_lead_s: float = 0.25
+    hold_speed_m_s: float = 0.05
+    hold_rate_rad_s: float = 0.2
 
     def __post_init__(self):
         for name in ("all_feet", "rear_feet", "flight", "landing_start", "landing_end", "stand"):
             if not isinstance(getattr(self, name), PhaseGains):
                 raise ParameterError(f"{name} must be PhaseGains, got {type(getattr(self, name)).__name__}")
         for name in ("abad_kp", "abad_kd", "crouch_s", "settle_s", "stand_blend_s", "pitch_kp", "pitch_kd",
-                     "height_kp", "height_kd", "touchdown_wait_s", "landing_lead_s"):
+                     "height_kp", "height_kd", "touchdown_wait_s", "landing_lead_s", "hold_speed_m_s", "hold_rate_rad_s"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ParameterError(f"{name} must be a finite number >= 0, got {v!r}")
