@@ -300,6 +300,7 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
         kind[g] = 1 if g in foot_ids else 2
     kind[scene.ground_geoms] = 4
     kind[scene.window_geoms] = 8
+    kind_l = kind.tolist()
     robot_geoms = [int(g) for g in idx.robot_geoms]
     bars = [int(b) for b in scene.bar_geoms]
     near_x = (float(reference.obstacles_m[:, 0].min()) - 0.45, float(reference.obstacles_m[:, 1].max()) + 0.45)
@@ -363,19 +364,22 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
                 hist_q[h] = data.qpos
                 hist_qd[h] = data.qvel
             ncon = data.ncon
-            if ncon:
-                pair = kind[data.contact.geom[:ncon]].sum(axis=1)
-                foot += 1
-                if pair.max() > 5:
-                    n_window = int(np.count_nonzero(pair >= 9))
-                    n_body = int(np.count_nonzero(pair == 6))
+            if ncon:  # a few contacts: plain Python is faster here than numpy
+                on_ground = False
+                n_window = n_body = 0
+                for g1, g2 in data.contact.geom[:ncon].tolist():
+                    pair = kind_l[g1] + kind_l[g2]
+                    if pair == 5:
+                        on_ground = True
+                    elif pair >= 9:
+                        n_window += 1
+                    elif pair == 6:
+                        n_body += 1
+                foot += on_ground
+                if n_window or n_body:
                     counts[0] += n_window
                     counts[1] += n_body
-                    foot -= bool(np.all(pair != 5))
-                    if n_window or n_body:
-                        _note_contacts(model, data, ncon, kind, touched)
-                elif pair.min() != 5:
-                    foot -= 1
+                    _note_contacts(model, data, ncon, kind, touched)
         if i >= 0:
             t_log[i] = t
             k_log[i] = ctrl._last_k
