@@ -211,6 +211,7 @@ class JumpController:
         self._balancing = False
         self._hold = None
         self._settled_since: float | None = None
+        self._start_pose: tuple[float, float, float] | None = None
         self.touchdown_s = None
         self._build_timeline(q_stand)
 
@@ -365,6 +366,10 @@ class JumpController:
         if self._qpos_adr is None or (self._walk is None and self.gains.landing_mode == "balance"):
             self.bind(data.model)
         t = data.time if t_s is None else t_s
+        if self._start_pose is None:  # where the jump starts: the plan's x is relative to it
+            w, x, y, z = data.qpos[self._root_qpos + 3:self._root_qpos + 7]
+            self._start_pose = (float(data.qpos[self._root_qpos]), float(data.qpos[self._root_qpos + 1]),
+                                math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
         if self.gains.landing_mode == "balance":
             k = self._index(t)
             if not self._balancing and k >= self._k_touchdown_min and (
@@ -406,7 +411,12 @@ class JumpController:
 
     def _begin_balance(self, data: mujoco.MjData, t: float, k: int) -> None:
         g = self.gains
-        self._walk.catch(data, t, lead_s=g.landing_lead_s)
+        target = None
+        if self._start_pose is not None:  # stand where the plan ends, along the jump's heading
+            x0, y0, yaw = self._start_pose
+            dx = float(self.ref.q[-1, 0] - self.ref.q[0, 0])
+            target = np.array([x0 + dx * math.cos(yaw), y0 + dx * math.sin(yaw)])
+        self._walk.catch(data, t, target_xy=target, lead_s=g.landing_lead_s)
         self._balancing = True
         self.touchdown_s = k * self.dt_s
         # from here on the joints have no desired values: the balance stand commands forces

@@ -80,7 +80,7 @@ class JumpGains:
             the feedback spends the plan's torque margin on it.
         landing_mode: "balance" (the default: at the touchdown measured from the foot
             contacts, the force-based balance stand of the walking controller takes over, with
-            its position target ahead of the moving body, see
+            its position target where the plan ends, see
             :meth:`jumpnav.control.walking.WalkingController.catch`; needs
             :meth:`JumpController.compute` with the MuJoCo data), "plan" (the paper: the plan's
             landing phase, gains interpolated, feed-forward x lambda) or "absorb" (from the
@@ -98,9 +98,9 @@ class JumpGains:
         hold_speed_m_s [m/s], hold_rate_rad_s [rad/s]: once the trunk's speed and rotation
             rate have stayed below these for 0.1 s after a "balance" landing, the joints are held
             where they are (stand gains, the balance stand's last torques as feed-forward).
-        landing_lead_s: the balance stand's first position target is the trunk position plus
-            this time x its velocity at touchdown [s] (where the body can stop; re-anchored
-            where it is once it is slow).
+        landing_lead_s: only when the controller never saw the trunk's starting position (it
+            was driven by compute_from_state before the landing): the balance stand's target is
+            the trunk position at touchdown plus this time x its velocity [s].
         friction_compensation: add the joints' dry friction and viscous damping (from the
             robot parameters) along the desired joint speed to the feed-forward torque of the
             jump; the planar plan has no joint friction, and in the flight and the swing of the

@@ -262,11 +262,15 @@ class WalkingController:
             self._mode = "stand"
         self._initialized = True
 
-    def catch(self, data: mujoco.MjData, t: float, lead_s: float = 0.25, anchor_speed_m_s: float = 0.3) -> None:
+    def catch(self, data: mujoco.MjData, t: float, target_xy: np.ndarray | None = None, lead_s: float = 0.25,
+              anchor_speed_m_s: float = 0.3) -> None:
         """Take over a moving robot on its feet (a jump's touchdown): balance stand at once, however
-        low the trunk is, with the position target ``lead_s`` x the body's horizontal velocity
-        ahead of it (where it can stop, not back where it touched down); once the body is slower
-        than ``anchor_speed_m_s`` the target is moved to where it is."""
+        low the trunk is, on the ground under the lowest foot.
+
+        The stand's position target is ``target_xy`` (world x, y of the trunk origin, e.g. where
+        the jump's plan ends) if given; otherwise ``lead_s`` x the body's horizontal velocity
+        ahead of it (where it can stop, not back where it touched down), moved to where the body
+        is once it is slower than ``anchor_speed_m_s``."""
         if not (math.isfinite(anchor_speed_m_s) and anchor_speed_m_s > 0):
             raise ParameterError(f"anchor_speed_m_s must be a finite speed > 0, got {anchor_speed_m_s!r}")
         if not (math.isfinite(lead_s) and lead_s >= 0):
@@ -274,11 +278,17 @@ class WalkingController:
         self.reset(data, t)
         x = self.read_state(data)
         self._mode = "stand"
-        self._p_des = x.p_com[:2] + lead_s * x.v_com[:2]
+        if target_xy is not None:
+            target = np.asarray(target_xy, float)
+            if target.shape != (2,) or not np.all(np.isfinite(target)):
+                raise ParameterError(f"target_xy must be 2 finite numbers (world x, y), got {target_xy!r}")
+            self._p_des = target + (x.p_com[:2] - x.p_origin[:2])
+        else:
+            self._p_des = x.p_com[:2] + lead_s * x.v_com[:2]
+            self._anchor_speed = float(anchor_speed_m_s)
         # the ground under the first foot down (a landing need not be at the take-off's height)
         feet_b, _ = self.four.kinematics(x.q)
         self.ground_z_m = float(np.min(x.p_origin[2] + feet_b @ x.R.T[:, 2]) - self.foot_z_m)
-        self._anchor_speed = float(anchor_speed_m_s)
 
     def set_mode(self, mode: str, yaw: float | None = None) -> None:
         """Request "stand" or "walk". ``yaw`` [rad, world] with "stand": turn in place to it first,
