@@ -17,7 +17,7 @@ import numpy as np
 
 from jumpnav.jump.geometry import rot
 from jumpnav.jump.phases import FEET, PHASES
-from jumpnav.jump.problem import BOX_VERTICES, N_OBSTACLES, JumpProblem
+from jumpnav.jump.problem import BOX_VERTICES, LINK_POINTS, N_OBSTACLES, ROBOT_PARTS, JumpProblem
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import GRAVITY_M_S2
 
@@ -105,7 +105,9 @@ def ballistic_guess(prob: JumpProblem, window: Window) -> np.ndarray:
         x[f"qdd[{i}]"] = qdd
         x[f"grf[{i}]"] = grf
         x[f"tau[{i}]"] = tau
-        if i in (2, 3):
+        if f"part_lambda[{i}]" in lay.blocks:
+            x.update(part_dual_guess(prob, window, q, i))
+        elif i in (2, 3):
             x.update(geometry_guess(prob, window, q, i))
     xv = lay.pack(x)
     lbx, ubx = lay.bounds()
@@ -179,3 +181,23 @@ def geometry_guess(prob: JumpProblem, window: Window, q: np.ndarray, i: int) -> 
             mu[4 * k:4 * k + 4, j] = mk
     return {f"box_center[{i}]": C, f"box_size[{i}]": wh, f"gamma[{i}]": gam,
             f"obca_lambda[{i}]": lam, f"obca_mu[{i}]": mu}
+
+
+def part_dual_guess(prob: JumpProblem, window: Window, q: np.ndarray, i: int) -> dict[str, np.ndarray]:
+    """Part-distance duals (``geometry="parts"``) for configurations q (7 x n): for each part
+    and bar, the unit dual of the bar face the whole part is farthest outside of."""
+    model = prob.model
+    hull = prob.outline.hull_points()
+    rects = window.slots()
+    n = q.shape[1]
+    lam = np.zeros((4 * N_OBSTACLES * len(ROBOT_PARTS), n))
+    for j in range(n):
+        qj = q[:, j]
+        kp = np.asarray(model.points(qj)).T
+        verts = {"trunk": qj[0:2] + hull @ rot(qj[2]).T, **{k: kp[list(ab)] for k, ab in LINK_POINTS.items()}}
+        for m, name in enumerate(ROBOT_PARTS):
+            for k, r in enumerate(rects):
+                A, b = r.halfspaces()
+                sep = (verts[name] @ A.T - b).min(axis=0)
+                lam[4 * (N_OBSTACLES * m + k) + int(np.argmax(sep)), j] = 1.0
+    return {f"part_lambda[{i}]": lam}

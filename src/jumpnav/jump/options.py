@@ -82,6 +82,11 @@ class JumpOptions:
         min_trunk_height_m: the trunk box's lowest corner stays this high above the floor at
             every node [m] (no deep crouch: in MuJoCo the rear thighs then touch the floor
             when a foot slips); 0 disables it.
+        geometry: how the robot is kept off the bars: "box" (paper eq. 13-17: one bounding box
+            of the key points by OBCA in phases 2-3, half-planes before / past the window in
+            phases 1 and 4) or "parts" (the trunk with payload and each leg link keep the margin
+            from each bar at every node of every phase, by the dual form of the distance
+            between two convex polytopes; see :func:`jumpnav.jump.problem._add_part_distance`).
         delta_max_m: upper bound of the phase-2 contact relaxation delta [m].
         link_radius_m: half the thickness of a leg link (thigh, shank) [m]; the bounding box of
             the link end points is kept d_min + link_radius_m from a bar.
@@ -113,6 +118,7 @@ class JumpOptions:
     land_at_rest: bool = False
     min_trunk_height_m: float = 0.0
     rolling_foot: bool = False
+    geometry: str = "box"
     delta_max_m: float = 0.0005
     link_radius_m: float = 0.02
     obca_norm: str = "signed"
@@ -157,6 +163,8 @@ class JumpOptions:
             raise ParameterError(f"contact_model must be 'position' or 'acceleration', got {self.contact_model!r}")
         if self.touchdown not in ("impact", "soft"):
             raise ParameterError(f"touchdown must be 'impact' or 'soft', got {self.touchdown!r}")
+        if self.geometry not in ("box", "parts"):
+            raise ParameterError(f"geometry must be 'box' or 'parts', got {self.geometry!r}")
         if self.box_center not in ("free", "mean"):
             raise ParameterError(f"box_center must be 'free' or 'mean', got {self.box_center!r}")
         if not (isinstance(self.max_iter, int) and self.max_iter > 0):
@@ -173,7 +181,7 @@ class JumpOptions:
                 self.grf_z_min_n, self.grf_z_max_n, self.clearance_m, self.delta_max_m, self.link_radius_m,
                 self.obca_norm, self.contact_model, self.touchdown, self.impulse_max_ns, self.box_center, self.weights,
                 self.d_min_feet_m, self.torque_margin, self.pitch_touchdown_max_rad, self.land_at_rest,
-                self.min_trunk_height_m, self.rolling_foot)
+                self.min_trunk_height_m, self.rolling_foot, self.geometry)
 
     def updated(self, **changes) -> "JumpOptions":
         return replace(self, **changes)

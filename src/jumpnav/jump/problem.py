@@ -361,7 +361,9 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
             C.add("touchdown_position", f0[1, :].T - radius)
             C.add("touchdown_velocity", ca.vertcat(contact_jacobian(model, "front", q0, roll) @ qd0,
                                                    contact_jacobian(model, "back", q0, roll) @ qd0))
-        if i in (2, 3):
+        if opt.geometry == "parts":
+            _add_part_distance(L, C, model, q, i, nn, hull, rects, d_bars, opt.link_radius_m)
+        elif i in (2, 3):
             _add_bounding_box_and_obca(L, C, cost, model, q, i, nn, hull, rects, d_bars, opt)
         else:
             _add_half_plane(C, model, q, nn, hull, x_near, x_far, d_floor_side, before=(i == 1))
@@ -401,6 +403,38 @@ def _add_half_plane(C, model, q, nn, hull, x_near, x_far, d_safe, before: bool):
             C.add("before_window", x_near - d_safe - xs, 0.0, np.inf)
         else:
             C.add("past_window", xs - x_far - d_safe, 0.0, np.inf)
+
+
+ROBOT_PARTS = ("trunk", "front_thigh", "front_shank", "back_thigh", "back_shank")
+"""The convex parts of ``geometry="parts"``: the trunk with its payload (the hull of their
+corners) and the four links (segments between the key points, buffered by the link radius)."""
+LINK_POINTS = {"front_thigh": (0, 1), "front_shank": (1, 2), "back_thigh": (3, 4), "back_shank": (4, 5)}
+
+
+def _add_part_distance(L, C, model, q, i, nn, hull, rects, d_bars, link_radius_m):
+    """``geometry="parts"``: each convex part of the robot (:data:`ROBOT_PARTS`) keeps the
+    distance ``d_bars[k]`` (less the link radius for the trunk, whose corners are its surface)
+    from bar k, at every node of every phase. Dual form of the distance between a polytope P
+    (vertices v) and a bar {y : A y <= b}: dist >= d iff there is lambda >= 0 with
+    ||A^T lambda|| <= 1 and lambda^T (A v - b) >= d at every vertex v (the bound is affine
+    in v, so the vertices bound the whole part). ``part_lambda[i]``: 4 duals per part and bar.
+
+    Unlike one bounding box of the whole robot (paper eq. 13-17), this lets a tucked leg pass
+    over the sill while the trunk is still before it, and the feet stay on the floor next to
+    it: the push-off and the landing may be nearer the window."""
+    lam = L.add(f"part_lambda[{i}]", 4 * N_OBSTACLES * len(ROBOT_PARTS), nn, 0.0, np.inf)
+    G = ca.DM(BOX_FACES)
+    for j in range(nn):
+        kp, corners = _robot_points(model, q[:, j], hull)
+        verts = {"trunk": corners, **{name: [kp[a], kp[b]] for name, (a, b) in LINK_POINTS.items()}}
+        for m, name in enumerate(ROBOT_PARTS):
+            for k, r in enumerate(rects):
+                o = 4 * (N_OBSTACLES * m + k)
+                lk = lam[o:o + 4, j]
+                b = ca.vertcat(r[1], r[3], -r[0], -r[2])
+                d = d_bars[k] - (link_radius_m if name == "trunk" else 0.0)
+                C.add("part_distance", ca.vertcat(*[ca.dot(G @ v - b, lk) for v in verts[name]]), d, np.inf)
+                C.add("part_dual_norm", ca.sumsqr(G.T @ lk), 0.0, 1.0)
 
 
 def _add_bounding_box_and_obca(L, C, cost, model, q, i, nn, hull, rects, d_bars, opt):
