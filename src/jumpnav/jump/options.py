@@ -87,6 +87,9 @@ class JumpOptions:
             phases 1 and 4) or "parts" (the trunk with payload and each leg link keep the margin
             from each bar at every node of every phase, by the dual form of the distance
             between two convex polytopes; see :func:`jumpnav.jump.problem._add_part_distance`).
+        swing_clearance_m: a foot not in contact is this high above the floor at every node
+            after its lift-off node and before its touchdown node [m] (in MuJoCo a foot that
+            lingers on the floor after lift-off scuffs it and trips the robot); 0 = on or above.
         delta_max_m: upper bound of the phase-2 contact relaxation delta [m].
         link_radius_m: half the thickness of a leg link (thigh, shank) [m]; the bounding box of
             the link end points is kept d_min + link_radius_m from a bar.
@@ -119,6 +122,7 @@ class JumpOptions:
     min_trunk_height_m: float = 0.0
     rolling_foot: bool = False
     geometry: str = "box"
+    swing_clearance_m: float = 0.0
     delta_max_m: float = 0.0005
     link_radius_m: float = 0.02
     obca_norm: str = "signed"
@@ -143,7 +147,8 @@ class JumpOptions:
             v = getattr(self, k)
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(f"{k} must be a finite number > 0, got {v!r}")
-        for k in ("grf_z_min_n", "clearance_m", "delta_max_m", "d_min_feet_m", "min_trunk_height_m"):
+        for k in ("grf_z_min_n", "clearance_m", "delta_max_m", "d_min_feet_m", "min_trunk_height_m",
+                  "swing_clearance_m"):
             v = getattr(self, k)
             if not (math.isfinite(v) and v >= 0):
                 raise ParameterError(f"{k} must be a finite number >= 0, got {v!r}")
@@ -181,7 +186,8 @@ class JumpOptions:
                 self.grf_z_min_n, self.grf_z_max_n, self.clearance_m, self.delta_max_m, self.link_radius_m,
                 self.obca_norm, self.contact_model, self.touchdown, self.impulse_max_ns, self.box_center, self.weights,
                 self.d_min_feet_m, self.torque_margin, self.pitch_touchdown_max_rad, self.land_at_rest,
-                self.min_trunk_height_m, self.rolling_foot, self.geometry)
+                self.min_trunk_height_m, self.rolling_foot, self.geometry,
+                self.swing_clearance_m)
 
     def updated(self, **changes) -> "JumpOptions":
         return replace(self, **changes)
@@ -192,6 +198,23 @@ TRANSFER_DEFAULTS = {"torque_margin": 0.12, "d_min_feet_m": 0.04, "pitch_touchdo
 """The transfer options measured best in MuJoCo on the paper's case (docs/jump_optimization.md):
 robustness 14 % -> 34 % (100 trials, benchmarks/results/jump_sim.md). land_at_rest (50 %) and rolling_foot are not in it: with
 the first the plan fails the independent check, with the second MuJoCo fails (see the docs)."""
+
+
+LOW_FRICTION_CHANGES = {"geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.02, "clearance_m": 0.035,
+                        "d_min_feet_m": 0.05, "intervals": (10, 14, 14, 10)}
+"""Changes to :data:`TRANSFER_DEFAULTS` for a take-off that uses at most 0.35 of friction
+(the paper's case plans 0.5). With the one bounding box of the paper (``geometry="box"``) no
+take-off below ~0.42 converges: the box, which holds the feet, must be above the sill for the
+whole ~0.65 m between lift-off and touchdown, so the lift-off needs ~2 m/s forward from a short
+push. With ``geometry="parts"`` the landing is ~0.2 m nearer and the lift-off speed ~1.5 m/s.
+Measured (docs/jump_optimization.md): the plan passes the independent check, but in MuJoCo
+it does not yet execute (the feet still slip at friction < 0.6 and the flight misses the bars
+by less than the tracking error), so it is not part of :func:`transfer_options`."""
+
+
+def low_friction_options(**changes) -> JumpOptions:
+    """:func:`transfer_options` with :data:`LOW_FRICTION_CHANGES` (and ``changes``)."""
+    return transfer_options(**{**LOW_FRICTION_CHANGES, **changes})
 
 
 def transfer_options(**changes) -> JumpOptions:

@@ -336,7 +336,8 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
                     tx, tz = Tj[2 * fi], Tj[2 * fi + 1]
                     C.add("friction_cone", ca.vertcat(tx - mu * tz, -tx - mu * tz), -np.inf, 0.0)
                 elif not (i == 3 and j in (0, n)) and not (i == 2 and j == 0):
-                    C.add("floor_clearance", feet[1, fi] - radius, 0.0, np.inf)
+                    # swing_clearance_m: a free foot leaves the floor at once (no scuffing)
+                    C.add("floor_clearance", feet[1, fi] - radius, opt.swing_clearance_m, np.inf)
             C.add("floor_clearance", ca.vertcat(pts[1, 1], pts[1, 4]) - opt.link_radius_m, 0.0, np.inf)
             if opt.min_trunk_height_m > 0:  # no crouch that brings the trunk near the floor
                 Rj = _rot_sx(qj[2])
