@@ -90,6 +90,9 @@ class JumpOptions:
         swing_clearance_m: a foot not in contact is this high above the floor at every node
             after its lift-off node and before its touchdown node [m] (in MuJoCo a foot that
             lingers on the floor after lift-off scuffs it and trips the robot); 0 = on or above.
+        stance_force_min_n: in the take-off phases (1, 2) each contact foot's normal force is
+            at least this [N] at every node but the last two of its phase (before its lift-off
+            it may unload); 0 disables it.
         delta_max_m: upper bound of the phase-2 contact relaxation delta [m].
         link_radius_m: half the thickness of a leg link (thigh, shank) [m]; the bounding box of
             the link end points is kept d_min + link_radius_m from a bar.
@@ -123,6 +126,7 @@ class JumpOptions:
     rolling_foot: bool = False
     geometry: str = "box"
     swing_clearance_m: float = 0.0
+    stance_force_min_n: float = 0.0
     delta_max_m: float = 0.0005
     link_radius_m: float = 0.02
     obca_norm: str = "signed"
@@ -148,7 +152,7 @@ class JumpOptions:
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(f"{k} must be a finite number > 0, got {v!r}")
         for k in ("grf_z_min_n", "clearance_m", "delta_max_m", "d_min_feet_m", "min_trunk_height_m",
-                  "swing_clearance_m"):
+                  "swing_clearance_m", "stance_force_min_n"):
             v = getattr(self, k)
             if not (math.isfinite(v) and v >= 0):
                 raise ParameterError(f"{k} must be a finite number >= 0, got {v!r}")
@@ -187,7 +191,7 @@ class JumpOptions:
                 self.obca_norm, self.contact_model, self.touchdown, self.impulse_max_ns, self.box_center, self.weights,
                 self.d_min_feet_m, self.torque_margin, self.pitch_touchdown_max_rad, self.land_at_rest,
                 self.min_trunk_height_m, self.rolling_foot, self.geometry,
-                self.swing_clearance_m)
+                self.swing_clearance_m, self.stance_force_min_n)
 
     def updated(self, **changes) -> "JumpOptions":
         return replace(self, **changes)

@@ -264,6 +264,11 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
                 gub[2 * fi] = big
                 glb[2 * fi + 1] = opt.grf_z_min_n
                 gub[2 * fi + 1] = opt.grf_z_max_n
+        if ph.takeoff and opt.stance_force_min_n > 0:
+            # no unloaded foot "in contact" before its lift-off interval (MuJoCo would hop)
+            for fi, foot in enumerate(FEET):
+                if ph.in_contact(foot):
+                    glb[2 * fi + 1, :-2] = np.maximum(glb[2 * fi + 1, :-2], opt.stance_force_min_n)
         # lift-off when the force of the leaving foot reaches zero; touchdown at zero force
         if i == 1:
             glb[0:2, -1] = gub[0:2, -1] = 0.0
