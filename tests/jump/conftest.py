@@ -41,3 +41,11 @@ def low_head_jump(base_params):
 def open_head_jump(base_params):
     """The same sill with the head bar far away, for comparing flights."""
     return optimize_jump(base_params, Window(0.13, 0.90))
+
+
+@pytest.fixture(scope="session")
+def low_friction_jump(paper_params):
+    """The paper's case with low_friction_options() (geometry="parts", take-off mu 0.35)."""
+    from jumpnav.jump.options import low_friction_options
+
+    return optimize_jump(paper_params, Window(0.13, 0.60), low_friction_options())

@@ -1,0 +1,86 @@
+"""The options for a take-off with friction margin: geometry="parts" (trunk and each link keep
+the margin from each bar), swing_clearance_m, stance_force_min_n, low_friction_options()."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from shapely.geometry import box
+
+from jumpnav.errors import ParameterError
+from jumpnav.jump.geometry import BodyOutline
+from jumpnav.jump.options import LOW_FRICTION_CHANGES, JumpOptions, low_friction_options
+from jumpnav.jump.phases import PHASES
+from jumpnav.jump.problem import build_problem
+from jumpnav.jump.verify import robot_shapes
+
+
+@pytest.mark.parametrize("kw", [dict(geometry="boxes"), dict(swing_clearance_m=-0.01),
+                                dict(stance_force_min_n=float("nan"))])
+def test_bad_low_friction_options_are_rejected(kw):
+    with pytest.raises(ParameterError):
+        JumpOptions(**kw)
+
+
+def test_parts_problem_has_part_distances_and_no_box(base_params):
+    prob = build_problem(base_params, JumpOptions(intervals=(3, 3, 3, 3), geometry="parts"))
+    names = prob.block_names()
+    assert "part_distance" in names and "part_dual_norm" in names
+    assert "obca_distance" not in names and "before_window" not in names and "past_window" not in names
+    assert all(f"part_lambda[{i}]" in prob.layout.blocks for i in range(1, 5))
+    assert not any(k.startswith("box_size") for k in prob.layout.blocks)
+
+
+def test_low_friction_plan_passes_the_check_with_friction_margin(low_friction_jump):
+    r = low_friction_jump
+    assert r.success, r.verification.failures
+    mu = LOW_FRICTION_CHANGES["mu_takeoff"]
+    tr = r.trajectory
+    for ph in (1, 2):
+        m = tr.phase == ph
+        for fi, foot in enumerate(("front", "back")):
+            if PHASES[ph - 1].in_contact(foot):
+                fx, fz = tr.grf[m, 2 * fi], tr.grf[m, 2 * fi + 1]
+                assert np.all(np.abs(fx) <= mu * fz + 1e-3)
+    assert r.verification.max_friction_ratio <= 1.0 + 1e-3
+
+
+def test_low_friction_plan_keeps_the_margins_from_the_bars(low_friction_jump, paper_params):
+    """Independent of the NLP: shapely distance of every part to each bar at the nodes."""
+    r = low_friction_jump
+    o = r.options
+    outline = BodyOutline.from_params(paper_params)
+    bars = [box(b[0], b[2], b[1], b[3]) for b in r.trajectory.obstacles]
+    model = r.problem.model
+    for q in r.trajectory.q:
+        shapes = robot_shapes(model, outline, q, o.link_radius_m)
+        assert min(s.distance(bars[0]) for s in shapes.values()) >= o.d_min_feet_m - 1e-3
+        assert min(s.distance(bars[1]) for s in shapes.values()) >= o.clearance_m - 1e-3
+
+
+def test_low_friction_plan_lifts_the_feet_and_loads_the_stance(low_friction_jump):
+    r = low_friction_jump
+    o = r.options
+    ph2, ph3 = r.phases[1], r.phases[2]
+    model = r.problem.model
+    rad = model.lumped.foot_radius_m
+    front_z = [float(np.asarray(model.feet(ph2.q[:, j]))[1, 0]) - rad for j in range(1, ph2.q.shape[1])]
+    assert min(front_z) >= o.swing_clearance_m - 1e-4
+    feet_z = np.array([np.asarray(model.feet(ph3.q[:, j]))[1] - rad for j in range(1, ph3.q.shape[1] - 1)])
+    assert feet_z.min() >= o.swing_clearance_m - 1e-4
+    assert r.phases[0].grf[[1, 3], :-2].min() >= o.stance_force_min_n - 1e-4
+    assert ph2.grf[3, :-2].min() >= o.stance_force_min_n - 1e-4
+
+
+def test_parts_geometry_lands_nearer_than_the_box(low_friction_jump, paper_params):
+    """The point of geometry="parts": the one box must clear the sill for the whole flight,
+    the parts only where they are over it, so the touchdown is nearer the window."""
+    from jumpnav.jump.optimize import optimize_jump
+    from jumpnav.jump.window import Window
+
+    box_plan = optimize_jump(paper_params, Window(0.13, 0.60), low_friction_options(geometry="box", mu_takeoff=0.5,
+                                                                                     rolling_foot=False),
+                             verify=False)
+    def td_x(res):
+        return float(res.trajectory.q[np.nonzero(res.trajectory.phase == 4)[0][0], 0])
+    assert td_x(low_friction_jump) < td_x(box_plan) - 0.1
