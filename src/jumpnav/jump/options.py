@@ -56,9 +56,9 @@ class JumpOptions:
     Attributes:
         intervals: collocation intervals N_i per phase (1..4) [-].
         duration_bounds_s: (min, max) of each phase duration T_i [s].
-        mu_takeoff: friction coefficient in phases 1-2 [-]. The paper plans with 0.5; the
-            default 0.35 is below the lowest friction the robot must tolerate in MuJoCo (the
-            robustness trials draw 0.4-1.0), so the push-off never needs the edge of the cone.
+        mu_takeoff: friction coefficient in phases 1-2 [-]. The paper plans with 0.5 (the
+            default); :func:`low_friction_options` plans with 0.35, below the lowest friction
+            the robustness trials draw in MuJoCo (0.4-1.0).
         mu_landing: friction coefficient in phase 4, lower than take-off (paper IV-C) [-].
         grf_z_min_n, grf_z_max_n: bounds of a contact foot's normal force (lumped leg) [N].
         clearance_m: d_min, the margin kept between the robot and each bar [m].
