@@ -56,9 +56,9 @@ class JumpOptions:
     Attributes:
         intervals: collocation intervals N_i per phase (1..4) [-].
         duration_bounds_s: (min, max) of each phase duration T_i [s].
-        mu_takeoff: friction coefficient in phases 1-2 [-]. The paper plans with 0.5; the
-            default 0.35 is below the lowest friction the robot must tolerate in MuJoCo (the
-            robustness trials draw 0.4-1.0), so the push-off never needs the edge of the cone.
+        mu_takeoff: friction coefficient in phases 1-2 [-]. The paper plans with 0.5 (the
+            default); :func:`low_friction_options` plans with 0.35, below the lowest friction
+            the robustness trials draw in MuJoCo (0.4-1.0).
         mu_landing: friction coefficient in phase 4, lower than take-off (paper IV-C) [-].
         grf_z_min_n, grf_z_max_n: bounds of a contact foot's normal force (lumped leg) [N].
         clearance_m: d_min, the margin kept between the robot and each bar [m].
@@ -82,6 +82,17 @@ class JumpOptions:
         min_trunk_height_m: the trunk box's lowest corner stays this high above the floor at
             every node [m] (no deep crouch: in MuJoCo the rear thighs then touch the floor
             when a foot slips); 0 disables it.
+        geometry: how the robot is kept off the bars: "box" (paper eq. 13-17: one bounding box
+            of the key points by OBCA in phases 2-3, half-planes before / past the window in
+            phases 1 and 4) or "parts" (the trunk with payload and each leg link keep the margin
+            from each bar at every node of every phase, by the dual form of the distance
+            between two convex polytopes; see :func:`jumpnav.jump.problem._add_part_distance`).
+        swing_clearance_m: a foot not in contact is this high above the floor at every node
+            after its lift-off node and before its touchdown node [m] (in MuJoCo a foot that
+            lingers on the floor after lift-off scuffs it and trips the robot); 0 = on or above.
+        stance_force_min_n: in the take-off phases (1, 2) each contact foot's normal force is
+            at least this [N] at every node but the last two of its phase (before its lift-off
+            it may unload); 0 disables it.
         delta_max_m: upper bound of the phase-2 contact relaxation delta [m].
         link_radius_m: half the thickness of a leg link (thigh, shank) [m]; the bounding box of
             the link end points is kept d_min + link_radius_m from a bar.
@@ -113,6 +124,9 @@ class JumpOptions:
     land_at_rest: bool = False
     min_trunk_height_m: float = 0.0
     rolling_foot: bool = False
+    geometry: str = "box"
+    swing_clearance_m: float = 0.0
+    stance_force_min_n: float = 0.0
     delta_max_m: float = 0.0005
     link_radius_m: float = 0.02
     obca_norm: str = "signed"
@@ -137,7 +151,8 @@ class JumpOptions:
             v = getattr(self, k)
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(f"{k} must be a finite number > 0, got {v!r}")
-        for k in ("grf_z_min_n", "clearance_m", "delta_max_m", "d_min_feet_m", "min_trunk_height_m"):
+        for k in ("grf_z_min_n", "clearance_m", "delta_max_m", "d_min_feet_m", "min_trunk_height_m",
+                  "swing_clearance_m", "stance_force_min_n"):
             v = getattr(self, k)
             if not (math.isfinite(v) and v >= 0):
                 raise ParameterError(f"{k} must be a finite number >= 0, got {v!r}")
@@ -157,6 +172,8 @@ class JumpOptions:
             raise ParameterError(f"contact_model must be 'position' or 'acceleration', got {self.contact_model!r}")
         if self.touchdown not in ("impact", "soft"):
             raise ParameterError(f"touchdown must be 'impact' or 'soft', got {self.touchdown!r}")
+        if self.geometry not in ("box", "parts"):
+            raise ParameterError(f"geometry must be 'box' or 'parts', got {self.geometry!r}")
         if self.box_center not in ("free", "mean"):
             raise ParameterError(f"box_center must be 'free' or 'mean', got {self.box_center!r}")
         if not (isinstance(self.max_iter, int) and self.max_iter > 0):
@@ -173,7 +190,8 @@ class JumpOptions:
                 self.grf_z_min_n, self.grf_z_max_n, self.clearance_m, self.delta_max_m, self.link_radius_m,
                 self.obca_norm, self.contact_model, self.touchdown, self.impulse_max_ns, self.box_center, self.weights,
                 self.d_min_feet_m, self.torque_margin, self.pitch_touchdown_max_rad, self.land_at_rest,
-                self.min_trunk_height_m, self.rolling_foot)
+                self.min_trunk_height_m, self.rolling_foot, self.geometry,
+                self.swing_clearance_m, self.stance_force_min_n)
 
     def updated(self, **changes) -> "JumpOptions":
         return replace(self, **changes)
@@ -184,6 +202,24 @@ TRANSFER_DEFAULTS = {"torque_margin": 0.12, "d_min_feet_m": 0.04, "pitch_touchdo
 """The transfer options measured best in MuJoCo on the paper's case (docs/jump_optimization.md):
 robustness 14 % -> 34 % (100 trials, benchmarks/results/jump_sim.md). land_at_rest (50 %) and rolling_foot are not in it: with
 the first the plan fails the independent check, with the second MuJoCo fails (see the docs)."""
+
+
+LOW_FRICTION_CHANGES = {"geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.02, "clearance_m": 0.035,
+                        "d_min_feet_m": 0.05, "stance_force_min_n": 10.0, "rolling_foot": True,
+                        "intervals": (12, 14, 14, 12)}
+"""Changes to :data:`TRANSFER_DEFAULTS` for a take-off that uses at most 0.35 of friction
+(the paper's case plans 0.5). With the one bounding box of the paper (``geometry="box"``) no
+take-off below ~0.42 converges: the box, which holds the feet, must be above the sill for the
+whole ~0.65 m between lift-off and touchdown, so the lift-off needs ~2 m/s forward from a short
+push. With ``geometry="parts"`` the landing is ~0.2 m nearer and the lift-off speed ~1.5 m/s.
+Measured (docs/jump_optimization.md): the plan passes the independent check, but in MuJoCo
+it does not yet execute (the feet still slip at friction < 0.6 and the flight misses the bars
+by less than the tracking error), so it is not part of :func:`transfer_options`."""
+
+
+def low_friction_options(**changes) -> JumpOptions:
+    """:func:`transfer_options` with :data:`LOW_FRICTION_CHANGES` (and ``changes``)."""
+    return transfer_options(**{**LOW_FRICTION_CHANGES, **changes})
 
 
 def transfer_options(**changes) -> JumpOptions:
