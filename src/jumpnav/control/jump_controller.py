@@ -51,6 +51,8 @@ CONTROL_DT_S = 0.001
 """Control period [s] (1 kHz, the paper's rate)."""
 HOLD_AFTER_S = 0.1
 """How long the trunk must be slow before the balance landing hands over to the joint hold [s]."""
+HOLD_POSITION_M = 0.02
+"""...and how near the balance stand's position target (where the plan ends) it must be [m]."""
 STAGES = ("crouch",) + tuple(PHASE_NAMES[p] for p in (1, 2, 3, 4)) + ("stand",)
 """Names reported by :attr:`JumpController.phase`, in the order they happen."""
 
@@ -360,8 +362,9 @@ class JumpController:
         eq. 18 with the rear-feet feedback, and in the "balance" mode, from the first foot
         contact after the middle of the flight (or the planned touchdown plus
         ``touchdown_wait_s``), the walking controller's balance stand; once the trunk has
-        been slower than ``hold_speed_m_s`` / ``hold_rate_rad_s`` for HOLD_AFTER_S, a joint
-        hold where it stands (stand gains, the balance stand's last torques as feed-forward),
+        been slower than ``hold_speed_m_s`` / ``hold_rate_rad_s`` for HOLD_AFTER_S within
+        HOLD_POSITION_M of the stand's target, a joint
+        hold where it stands (stand gains, the static torques of that pose as feed-forward),
         which costs a fraction of the MPC."""
         if self._qpos_adr is None or (self._walk is None and self.gains.landing_mode == "balance"):
             self.bind(data.model)
@@ -384,11 +387,12 @@ class JumpController:
                 tau = self._walk.compute(data, t)
                 v = data.qvel[self._root_dof:self._root_dof + 6]
                 g = self.gains
-                if np.linalg.norm(v[:3]) < g.hold_speed_m_s and np.linalg.norm(v[3:]) < g.hold_rate_rad_s:
+                if (np.linalg.norm(v[:3]) < g.hold_speed_m_s and np.linalg.norm(v[3:]) < g.hold_rate_rad_s
+                        and self._walk.position_error_m(data) < HOLD_POSITION_M):
                     self._settled_since = t if self._settled_since is None else self._settled_since
                     if t - self._settled_since >= HOLD_AFTER_S:
                         self._stage[k:] = 5
-                        self._hold = (q.copy(), tau.copy())
+                        self._hold = (q.copy(), self._static_torques_now(data))
                 else:
                     self._settled_since = None
                 return tau
@@ -397,6 +401,19 @@ class JumpController:
         pitch, rate = trunk_pitch(root_q, root_v)
         return self.compute_from_state(data.qpos[self._qpos_adr], data.qvel[self._dof_adr], t, pitch, rate,
                                        float(root_q[2]), float(root_v[2]))
+
+    def _static_torques_now(self, data: mujoco.MjData) -> np.ndarray:
+        """12 joint torques that hold the robot's current pose with vertical ground forces (the
+        planar statics of the mean left/right leg angles), for the joint hold after the balance
+        landing: the balance stand's last torques may still push toward its target."""
+        root_q = data.qpos[self._root_qpos:self._root_qpos + 7]
+        pitch, _ = trunk_pitch(root_q, data.qvel[self._root_dof:self._root_dof + 6])
+        q = data.qpos[self._qpos_adr]
+        names = [f"{leg}_{j}" for leg in LEGS for j in JOINTS]
+        mean = [0.5 * (q[names.index(f"{end}L_{j}")] + q[names.index(f"{end}R_{j}")])
+                for end in "FR" for j in ("hip", "knee")]
+        u, _ = static_lumped_torques(self.params, np.array([root_q[0], root_q[2], pitch, *mean]))
+        return planar_to_legs(u[None, :], scale=0.5)[0]
 
     def feet_on_ground(self, data: mujoco.MjData) -> bool:
         """True if a foot touches anything that is not the robot (MuJoCo's contacts, as a foot

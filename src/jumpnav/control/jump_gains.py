@@ -97,7 +97,7 @@ class JumpGains:
             "balance" landing takes over anyway [s].
         hold_speed_m_s [m/s], hold_rate_rad_s [rad/s]: once the trunk's speed and rotation
             rate have stayed below these for 0.1 s after a "balance" landing, the joints are held
-            where they are (stand gains, the balance stand's last torques as feed-forward).
+            where they are (stand gains, the static torques of that pose as feed-forward).
         landing_lead_s: only when the controller never saw the trunk's starting position (it
             was driven by compute_from_state before the landing): the balance stand's target is
             the trunk position at touchdown plus this time x its velocity [s].

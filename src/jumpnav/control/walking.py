@@ -43,6 +43,12 @@ from jumpnav.sim.indexing import RobotIndex
 MODES = ("stand", "walk")
 
 
+CATCH_GAIN_PER_S = 4.0
+"""After :meth:`WalkingController.catch` with a target: reference speed per metre to go [1/s]..."""
+CATCH_SPEED_M_S = 0.3
+"""...capped at this speed [m/s]."""
+
+
 class CommandClippedWarning(UserWarning):
     """A velocity command was beyond the walking limits and was clipped."""
 
@@ -253,6 +259,7 @@ class WalkingController:
         self._t = t
         self.fall: str | None = None
         self._anchor_speed: float | None = None
+        self._catch_target = False
         self.ground_z_m = 0.0
         """Height of the ground the robot stands on [m] (0: the floor; :meth:`catch` measures it)."""
         low = x.p_origin[2] < 0.75 * self.params.standing_height_m()
@@ -283,6 +290,7 @@ class WalkingController:
             if target.shape != (2,) or not np.all(np.isfinite(target)):
                 raise ParameterError(f"target_xy must be 2 finite numbers (world x, y), got {target_xy!r}")
             self._p_des = target + (x.p_com[:2] - x.p_origin[:2])
+            self._catch_target = True
         else:
             self._p_des = x.p_com[:2] + lead_s * x.v_com[:2]
             self._anchor_speed = float(anchor_speed_m_s)
@@ -307,6 +315,10 @@ class WalkingController:
             self._stop_yaw = self._yaw_unwrapped + wrap_angle(yaw - self._yaw_unwrapped)
         else:
             self._stop_yaw = None
+
+    def position_error_m(self, data: mujoco.MjData) -> float:
+        """Horizontal distance from the body's COM to the stand's position target [m]."""
+        return float(np.linalg.norm(self._p_des - self.read_state(data).p_com[:2]))
 
     def standing_still(self) -> bool:
         """True when standing (all feet down) and the body has been still for settle_time_s."""
@@ -471,6 +483,16 @@ class WalkingController:
             if self._anchor_speed is not None and np.hypot(*x.v_com[:2]) < self._anchor_speed:
                 self._p_des = x.p_com[:2].copy()  # caught (see catch): stand where the body stopped
                 self._anchor_speed = None
+            if self._catch_target:
+                # caught with a target (see catch): the reference moves from the body to the target
+                # at a speed that falls with the distance, so the velocity cost does not hold the
+                # body back (with a still reference the MPC creeps there over seconds)
+                err = self._p_des - x.p_com[:2]
+                v = CATCH_GAIN_PER_S * err
+                n = float(np.hypot(*v))
+                if n > CATCH_SPEED_M_S:
+                    v *= CATCH_SPEED_M_S / n
+                v_world = np.array([v[0], v[1], 0.0])
         yaw_rate = self._cmd_filt[2] if self._mode == "walk" else 0.0
         sub = min(max(step_f - step, 0.0), 1.0)
         swing_phase = self._gait.swing_phase(step, sub)
@@ -538,7 +560,8 @@ class WalkingController:
             self._trim += np.clip(ki * (np.array([0.0, 0.0, self.ground_z_m + self.com_height_m]) - x0[[0, 1, 5]]),
                                   -1e-3, 1e-3)
             self._trim = np.clip(self._trim, -lim, lim)
-        ref = reference_trajectory(x0, np.append(self._p_des, 0.0), self._yaw_des, v_world, yaw_rate,
+        p_ref = x.p_com[:2] if (self._catch_target and self._mode == "stand") else self._p_des
+        ref = reference_trajectory(x0, np.append(p_ref, 0.0), self._yaw_des, v_world, yaw_rate,
                                    self.ground_z_m + self.com_height_m + self._trim[2], s.horizon, s.dt_s)
         ref[:, 0:2] += self._trim[0:2]
         # feet relative to the COM predicted at each step (moving with the reference velocity)

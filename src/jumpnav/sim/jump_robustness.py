@@ -8,8 +8,12 @@ Each trial draws, from ``np.random.default_rng(seed)``:
 * the friction coefficient U(0.4, 1.0);
 * the motor strength U(0.9, 1.1) (the TorqueLimiter's torque factor);
 * a control latency U(0, 2 ms) (rounded to the 0.5 ms physics step);
-* a touchdown timing shift U(+-20 ms), made by raising or lowering the landing ground by
-  the distance the feet fall in that time at the planned touchdown speed.
+* a touchdown timing shift U(+-20 ms), made by raising or lowering the landing ground
+  (:class:`TouchdownShift`): an earlier touchdown (dt < 0) raises it to the height the lowest
+  foot has dt before the planned touchdown on the plan; a later one lowers it by the distance
+  the trunk falls in dt from its planned touchdown speed (the legs are in their landing pose
+  by then; before this the ground moved by dt x the feet's speed at touchdown, which the leg
+  swing of the last milliseconds makes 3-6 m/s: a 20 ms delay became a 10-12 cm pit).
 
 A trial succeeds when the jump clears the window without touching it and lands upright.
 """
@@ -26,6 +30,8 @@ from jumpnav.control.jump_reference import JumpReference
 from jumpnav.errors import ParameterError
 from jumpnav.robot.params import RobotParams
 from jumpnav.robot.planar import PlanarModel
+
+GRAVITY_M_S2 = 9.81
 from jumpnav.sim.jump_sim import JumpPerturbation, JumpSimConfig, JumpSimResult, simulate_jump
 
 
@@ -67,20 +73,33 @@ class RobustnessReport:
                 "seed": self.seed}
 
 
-def touchdown_fall_speed_m_s(params: RobotParams, reference: JumpReference) -> float:
-    """Downward speed of the lowest foot at the planned touchdown [m/s] (at least 0.3)."""
-    model = PlanarModel(params)
-    k = int(np.flatnonzero(reference.phase == 4)[0])
-    k0 = max(k - 1, 0)  # the last flight sample, the speed just before contact
-    q, qd = reference.q[k0], reference.qd[k0]
-    vz = []
-    for foot in ("front", "back"):
-        J = np.asarray(getattr(model, f"J_{foot}")(q))
-        vz.append(float((J @ qd)[1]))
-    return max(0.3, -min(vz))
+class TouchdownShift:
+    """Landing-ground height change [m] that moves the touchdown of a plan by dt [s].
+
+    Earlier (dt < 0): the height above the floor of the lowest foot ball's bottom dt before the
+    planned touchdown (the plan's flight, 1 ms samples). Later (dt > 0): minus the fall of the
+    trunk in dt from its vertical speed at the planned touchdown, with gravity.
+    """
+
+    def __init__(self, params: RobotParams, reference: JumpReference):
+        model = PlanarModel(params)
+        r = reference.resample(0.001)
+        k = int(np.flatnonzero(r.phase == 4)[0])
+        self._t_td = float(r.t_s[k])
+        k0 = int(np.flatnonzero(r.phase == 3)[0])
+        self._t = r.t_s[k0:k + 1] - self._t_td
+        feet = np.array([np.asarray(model.feet(r.q[j])).reshape(2, 2) for j in range(k0, k + 1)])
+        self._h = feet[:, 1, :].min(axis=1) - params.leg.foot_radius_m  # rows x, z; columns front, back
+        self._h -= self._h[-1]  # 0 at the planned touchdown (the feet touch the floor there)
+        self._vz = float(max(0.0, -r.qd[k - 1, 1]))
+
+    def __call__(self, dt_s: float) -> float:
+        if dt_s <= 0:
+            return float(np.interp(dt_s, self._t, self._h))
+        return -(self._vz * dt_s + 0.5 * GRAVITY_M_S2 * dt_s * dt_s)
 
 
-def sample_perturbation(rng: np.random.Generator, ranges: PerturbationRanges, fall_speed_m_s: float,
+def sample_perturbation(rng: np.random.Generator, ranges: PerturbationRanges, shift: TouchdownShift,
                         has_payload: bool) -> tuple[JumpPerturbation, float]:
     """One random perturbation and the touchdown shift it stands for [s]."""
     dt_td = float(rng.uniform(-ranges.touchdown_s, ranges.touchdown_s))
@@ -93,7 +112,7 @@ def sample_perturbation(rng: np.random.Generator, ranges: PerturbationRanges, fa
         strength=float(rng.uniform(1 - ranges.strength_rel, 1 + ranges.strength_rel)),
         latency_s=float(rng.uniform(*ranges.latency_s)),
         # an earlier touchdown (dt < 0) is a higher landing ground
-        ground_dz_m=-dt_td * fall_speed_m_s,
+        ground_dz_m=shift(dt_td),
     )
     return pert, dt_td
 
@@ -106,11 +125,11 @@ def run_robustness(params: RobotParams, reference: JumpReference, trials: int = 
         raise ParameterError(f"trials must be a whole number >= 1, got {trials!r}")
     ranges = ranges or PerturbationRanges()
     rng = np.random.default_rng(seed)
-    fall = touchdown_fall_speed_m_s(params, reference)
+    shift = TouchdownShift(params, reference)
     results: list[JumpSimResult] = []
     reasons: Counter = Counter()
     for i in range(trials):
-        pert, _ = sample_perturbation(rng, ranges, fall, params.payload.present)
+        pert, _ = sample_perturbation(rng, ranges, shift, params.payload.present)
         res, _log, _scene = simulate_jump(params, reference, gains=gains, perturbation=pert, config=config)
         results.append(res)
         for r in res.failures:
