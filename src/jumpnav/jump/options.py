@@ -22,6 +22,10 @@ class CostWeights:
             the paper: it removes the node-to-node qdd oscillation that the trapezoidal rule
             cannot see, so that the re-integrated dynamics match the nodes).
         grf: Q_T on every node's 4 contact-force components [1/N^2].
+        grf_smoothness, tau_smoothness: on the change of the contact forces [1/N^2] and of the
+            torques [1/(N m)^2] between neighbouring nodes (not in the paper; a force that
+            alternates from node to node satisfies the check but is not what MuJoCo's feet
+            can produce); 0 disables them.
         tau: R_u on every node's 4 lumped torques [1/(N m)^2].
         time_phase1, time_phase2: P_1, P_2 on the durations of phases 1 and 2 [1/s].
         delta: P_delta on the phase-2 contact relaxation delta, per node [1/m].
@@ -35,6 +39,8 @@ class CostWeights:
     qdd: float = 1e-5
     qdd_smoothness: float = 1e-4
     grf: float = 1e-5
+    grf_smoothness: float = 0.0
+    tau_smoothness: float = 0.0
     tau: float = 1e-4
     time_phase1: float = 10.0
     time_phase2: float = 10.0
@@ -93,6 +99,9 @@ class JumpOptions:
         stance_force_min_n: in the take-off phases (1, 2) each contact foot's normal force is
             at least this [N] at every node but the last two of its phase (before its lift-off
             it may unload); 0 disables it.
+        min_knee_height_m: in the take-off phases (1, 2) both knees stay this high above the
+            floor [m] (at least link_radius_m; in MuJoCo a slipping rear foot brings a low knee
+            and thigh onto the floor); 0 = link_radius_m.
         delta_max_m: upper bound of the phase-2 contact relaxation delta [m].
         link_radius_m: half the thickness of a leg link (thigh, shank) [m]; the bounding box of
             the link end points is kept d_min + link_radius_m from a bar.
@@ -127,6 +136,7 @@ class JumpOptions:
     geometry: str = "box"
     swing_clearance_m: float = 0.0
     stance_force_min_n: float = 0.0
+    min_knee_height_m: float = 0.0
     delta_max_m: float = 0.0005
     link_radius_m: float = 0.02
     obca_norm: str = "signed"
@@ -152,7 +162,7 @@ class JumpOptions:
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(f"{k} must be a finite number > 0, got {v!r}")
         for k in ("grf_z_min_n", "clearance_m", "delta_max_m", "d_min_feet_m", "min_trunk_height_m",
-                  "swing_clearance_m", "stance_force_min_n"):
+                  "swing_clearance_m", "stance_force_min_n", "min_knee_height_m"):
             v = getattr(self, k)
             if not (math.isfinite(v) and v >= 0):
                 raise ParameterError(f"{k} must be a finite number >= 0, got {v!r}")
@@ -191,7 +201,7 @@ class JumpOptions:
                 self.obca_norm, self.contact_model, self.touchdown, self.impulse_max_ns, self.box_center, self.weights,
                 self.d_min_feet_m, self.torque_margin, self.pitch_touchdown_max_rad, self.land_at_rest,
                 self.min_trunk_height_m, self.rolling_foot, self.geometry,
-                self.swing_clearance_m, self.stance_force_min_n)
+                self.swing_clearance_m, self.stance_force_min_n, self.min_knee_height_m)
 
     def updated(self, **changes) -> "JumpOptions":
         return replace(self, **changes)

@@ -197,7 +197,7 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
     L = VariableLayout()
     C = ConstraintSet()
     cost: dict[str, ca.SX] = {k: ca.SX(0) for k in
-                              ("final_configuration", "joint_speed", "joint_acceleration", "acceleration_smoothness",
+                              ("final_configuration", "joint_speed", "joint_acceleration", "acceleration_smoothness", "force_smoothness",
                                "contact_force", "torque", "phase_time", "contact_relaxation",
                                "bounding_box", "regularization")}
     p = ca.SX.sym("window", 4 * N_OBSTACLES + 3)
@@ -281,6 +281,9 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
         mu = opt.mu[i - 1]
         # qdd alternating from node to node is invisible to the trapezoidal rule; penalize it
         cost["acceleration_smoothness"] += w.qdd_smoothness * ca.sumsqr(qdd[:, 1:] - qdd[:, :-1])
+        # forces and torques alternating from node to node: invisible to the check, not to MuJoCo
+        cost["force_smoothness"] += w.grf_smoothness * ca.sumsqr(grf[:, 1:] - grf[:, :-1]) \
+            + w.tau_smoothness * ca.sumsqr(tau[:, 1:] - tau[:, :-1])
 
         # eq. (10b): trapezoidal collocation on q and qd
         defect_q = q[:, 1:] - q[:, :-1] - dt / 2 * (qd[:, 1:] + qd[:, :-1])
@@ -343,7 +346,8 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
                 elif not (i == 3 and j in (0, n)) and not (i == 2 and j == 0):
                     # swing_clearance_m: a free foot leaves the floor at once (no scuffing)
                     C.add("floor_clearance", feet[1, fi] - radius, opt.swing_clearance_m, np.inf)
-            C.add("floor_clearance", ca.vertcat(pts[1, 1], pts[1, 4]) - opt.link_radius_m, 0.0, np.inf)
+            knee_min = max(opt.link_radius_m, opt.min_knee_height_m if ph.takeoff else 0.0)
+            C.add("floor_clearance", ca.vertcat(pts[1, 1], pts[1, 4]) - knee_min, 0.0, np.inf)
             if opt.min_trunk_height_m > 0:  # no crouch that brings the trunk near the floor
                 Rj = _rot_sx(qj[2])
                 zb = ca.vertcat(*[(qj[0:2] + Rj @ ca.DM(cn))[1] for cn in trunk_bottom])
