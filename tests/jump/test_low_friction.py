@@ -84,3 +84,16 @@ def test_parts_geometry_lands_nearer_than_the_box(low_friction_jump, paper_param
     def td_x(res):
         return float(res.trajectory.q[np.nonzero(res.trajectory.phase == 4)[0][0], 0])
     assert td_x(low_friction_jump) < td_x(box_plan) - 0.1
+
+
+def test_low_friction_plan_keeps_the_knees_up_and_the_forces_smooth(low_friction_jump):
+    """min_knee_height_m in take-off, and weights.grf_smoothness: without it the take-off
+    forces alternate from node to node by ~40 % of their peak (measured), which the check does
+    not see but MuJoCo's feet cannot produce."""
+    r = low_friction_jump
+    tr = r.trajectory
+    m = tr.phase <= 2
+    assert tr.points[m][:, [1, 4], 1].min() >= r.options.min_knee_height_m - 1e-4
+    fz = tr.grf[m][:, [1, 3]]
+    assert np.abs(np.diff(fz, axis=0)).max() <= 0.3 * fz.max()
+    assert r.cost_terms["force_smoothness"] > 0

@@ -214,9 +214,10 @@ robustness 14 % -> 34 % (100 trials, benchmarks/results/jump_sim.md). land_at_re
 the first the plan fails the independent check, with the second MuJoCo fails (see the docs)."""
 
 
-LOW_FRICTION_CHANGES = {"geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.02, "clearance_m": 0.035,
+LOW_FRICTION_CHANGES = {"geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.01, "clearance_m": 0.035,
                         "d_min_feet_m": 0.05, "stance_force_min_n": 10.0, "rolling_foot": True,
-                        "intervals": (12, 14, 14, 12)}
+                        "min_knee_height_m": 0.10, "intervals": (12, 14, 14, 12),
+                        "weights": CostWeights(grf_smoothness=1e-3, tau_smoothness=1e-2)}
 """Changes to :data:`TRANSFER_DEFAULTS` for a take-off that uses at most 0.35 of friction
 (the paper's case plans 0.5). With the one bounding box of the paper (``geometry="box"``) no
 take-off below ~0.42 converges: the box, which holds the feet, must be above the sill for the
