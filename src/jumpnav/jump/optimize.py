@@ -197,18 +197,22 @@ def optimize_jump(params: RobotParams, window: Window, options: JumpOptions | No
         sol = solve_nlp(prob, p, s.x, s.lam_x, s.lam_g, warm=True, progress=progress, settings=options)
     else:
         x0 = ballistic_guess(prob, window)
+        relaxed = relaxed_transfer_options(options)
         try:
+            if options.continuation and relaxed != options:
+                raise SolveError("continuation first", status="continuation")
             sol = solve_nlp(prob, p, x0, progress=progress, settings=options)
         except SolveError as first:
-            relaxed = relaxed_transfer_options(options)
             if relaxed == options:
                 raise
             # continuation: the same NLP without the transfer constraints (which the ballistic
             # guess is far from) converges from the guess; its solution starts this one
             try:
                 easy = solve_nlp(get_problem(params, relaxed), p, x0, progress=progress, settings=relaxed)
-            except SolveError:
-                raise first from None
+            except SolveError as easy_error:
+                if first.status == "continuation":
+                    raise
+                raise first from easy_error
             sol = solve_nlp(prob, p, easy.x, progress=progress, settings=options)
             sol.solve_time_s += easy.solve_time_s
     phases = phases_from_solution(prob, sol.x)

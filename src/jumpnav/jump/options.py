@@ -114,6 +114,10 @@ class JumpOptions:
         impulse_max_ns: bound on the total normal impulse at touchdown [N s].
         box_center: "free" (the box centre P is a decision variable) or "mean" (P is the mean of
             the key points, as in paper eq. 14).
+        continuation: a cold solve starts with the problem without the transfer constraints
+            (:func:`jumpnav.jump.optimize.relaxed_transfer_options`) from the ballistic guess and
+            solves this one from its solution, instead of trying this one from the guess first
+            (which with ``geometry="parts"`` converges, but in ~3x the time).
         max_iter: IPOPT iteration limit.
         tol: IPOPT convergence tolerance.
         max_cpu_s: IPOPT time limit per solve [s].
@@ -144,6 +148,7 @@ class JumpOptions:
     touchdown: str = "impact"
     impulse_max_ns: float = 15.0
     box_center: str = "free"
+    continuation: bool = False
     max_iter: int = 1500
     tol: float = 1e-6
     max_cpu_s: float = 120.0
@@ -171,7 +176,7 @@ class JumpOptions:
         if not (self.pitch_touchdown_max_rad > 0 and not math.isnan(self.pitch_touchdown_max_rad)):
             raise ParameterError(f"pitch_touchdown_max_rad must be > 0 (inf disables it), got "
                                  f"{self.pitch_touchdown_max_rad!r}")
-        for k in ("land_at_rest", "rolling_foot"):
+        for k in ("land_at_rest", "rolling_foot", "continuation"):
             if not isinstance(getattr(self, k), bool):
                 raise ParameterError(f"{k} must be True or False, got {getattr(self, k)!r}")
         if self.grf_z_min_n >= self.grf_z_max_n:
@@ -214,9 +219,10 @@ robustness 14 % -> 34 % (100 trials, benchmarks/results/jump_sim.md). land_at_re
 the first the plan fails the independent check, with the second MuJoCo fails (see the docs)."""
 
 
-LOW_FRICTION_CHANGES = {"geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.01, "clearance_m": 0.035,
-                        "d_min_feet_m": 0.05, "stance_force_min_n": 10.0, "rolling_foot": True,
-                        "min_knee_height_m": 0.10, "intervals": (12, 14, 14, 12),
+LOW_FRICTION_CHANGES = {"geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.01, "clearance_m": 0.05,
+                        "d_min_feet_m": 0.07, "stance_force_min_n": 10.0, "rolling_foot": True,
+                        "min_knee_height_m": 0.10, "intervals": (12, 14, 14, 12), "continuation": True,
+                        "duration_bounds_s": ((0.10, 0.40), (0.08, 0.30), (0.10, 0.80), (0.30, 0.45)),
                         "weights": CostWeights(grf_smoothness=1e-3, tau_smoothness=1e-2)}
 """Changes to :data:`TRANSFER_DEFAULTS` for a take-off that uses at most 0.35 of friction
 (the paper's case plans 0.5). With the one bounding box of the paper (``geometry="box"``) no
