@@ -4,10 +4,10 @@
 
 For each case (the paper's 0.13 m sill with the 2.25 kg payload, a 0.24 m sill without it,
 and 0.30 m without it), the jump is optimized (``jumpnav.jump.optimize_jump`` with
-``transfer_options()``: torque margin, sill margin, pitch at touchdown, trunk height),
-simulated with the 1 kHz controller under the torque limits, and measured: cleared, window
-contacts, landed upright, bar clearance, tracking. The paper's case then runs the robustness
-trials, and a deliberately too-weak feed-forward (tau_des x 0.5) as a negative control.
+``transfer_options()``), simulated with the 1 kHz controller under the torque limits, and
+measured: cleared, window contacts, landed upright, bar clearance, tracking. The paper's case
+then runs the robustness trials (two seeds, and the previous option set as a peer), and a
+deliberately too-weak feed-forward (tau_des x 0.5) as a negative control.
 
 Speed is reported as a ratio against a peer measured in the same run: the same scene
 stepped for the same simulated time by MuJoCo alone (no controller, no bookkeeping), so the
@@ -32,7 +32,7 @@ import numpy as np
 from jumpnav.control.jump_gains import JumpGains, paper_gains
 from jumpnav.control.jump_reference import load_reference
 from jumpnav.jump.optimize import optimize_jump
-from jumpnav.jump.options import transfer_options
+from jumpnav.jump.options import JumpOptions, transfer_options
 from jumpnav.jump.trajectory import save_npz
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import load_params
@@ -54,6 +54,15 @@ def bare_physics_cpu_s(scene, sim_time_s: float) -> float:
     for _ in range(n):
         mujoco.mj_step(m, d)
     return time.process_time() - c0
+
+
+def friction_bins(rep) -> list[str]:
+    """'successes/trials' per friction bin of 0.1 from 0.4 to 1.0."""
+    mu = np.array([r.perturbation["friction"] for r in rep.results])
+    ok = np.array([r.success for r in rep.results])
+    edges = [0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0 + 1e-9]
+    return [f"{int(ok[(mu >= a) & (mu < b)].sum())}/{int(((mu >= a) & (mu < b)).sum())}"
+            for a, b in zip(edges[:-1], edges[1:])]
 
 
 def main() -> None:
@@ -122,17 +131,31 @@ def main() -> None:
         lines += ["", "## Negative control", "",
                   f"Paper's case with the feed-forward torque halved (tau_des x 0.5): success **{weak.success}**, "
                   f"failures: {', '.join(weak.failures) or 'none'}."]
-        t0 = time.perf_counter()
-        rep = run_robustness(paper_params, paper_ref, trials=args.trials, seed=args.seed)
-        rob_s = time.perf_counter() - t0
         lines += ["", "## Robustness (paper's case)", "",
-                  f"{rep.trials} trials, seed {rep.seed}: success rate **{100 * rep.success_rate:.0f} %** "
-                  f"({rob_s:.0f} s). Each trial: trunk and payload mass x U(0.9, 1.1), payload moved "
-                  "U(+-2 cm) x, U(+-1 cm) y, friction U(0.4, 1.0), motor strength U(0.9, 1.1), control latency "
-                  "U(0, 2 ms), touchdown timing U(+-20 ms) via the landing ground height.", "",
-                  "| failure reason | trials |", "|---|---|"]
-        lines += [f"| {k} | {v} |" for k, v in sorted(rep.failures.items(), key=lambda kv: -kv[1])] or ["| none | 0 |"]
-        details["robustness"] = rep.to_dict()
+                  "Each trial: trunk and payload mass x U(0.9, 1.1), payload moved U(+-2 cm) x, U(+-1 cm) y, "
+                  "friction U(0.4, 1.0), motor strength U(0.9, 1.1), control latency U(0, 2 ms), touchdown "
+                  "timing U(+-20 ms) via the landing ground height. The peer: the plan of the previous transfer "
+                  "options (box geometry, take-off friction 0.5) with the same controller.", "",
+                  "| plan | seed | trials | success | friction 0.4-0.5 | 0.5-0.6 | 0.6-0.7 | 0.7-0.8 | 0.8-0.9 | "
+                  "0.9-1.0 | failure reasons (trials) | time |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        peer_opts = JumpOptions(torque_margin=0.12, d_min_feet_m=0.04, pitch_touchdown_max_rad=0.17,
+                                min_trunk_height_m=0.10)
+        peer = optimize_jump(paper_params, Window(0.13, 0.60), peer_opts)
+        d = tmp / "peer"
+        d.mkdir()
+        save_npz(peer.trajectory, d / "trajectory.npz")
+        peer_ref = load_reference(d, paper_params)
+        for name, ref_, seed in (("`transfer_options()`", paper_ref, args.seed),
+                                 ("`transfer_options()`", paper_ref, args.seed + 1),
+                                 ("previous set (peer)", peer_ref, args.seed)):
+            t0 = time.perf_counter()
+            rep = run_robustness(paper_params, ref_, trials=args.trials, seed=seed)
+            rob_s = time.perf_counter() - t0
+            lines.append(f"| {name} | {seed} | {rep.trials} | **{100 * rep.success_rate:.0f} %** | "
+                         + " | ".join(friction_bins(rep)) + " | "
+                         + ", ".join(f"{k} {v}" for k, v in sorted(rep.failures.items(), key=lambda kv: -kv[1]))
+                         + f" | {rob_s:.0f} s |")
+            details[f"robustness {name} seed {seed}"] = rep.to_dict()
     lines += ["", "<details><summary>full results (JSON)</summary>", "", "```json",
               json.dumps(details, indent=1, default=float), "```", "</details>", ""]
     OUT.write_text("\n".join(lines))

@@ -78,9 +78,11 @@ def test_parts_geometry_lands_nearer_than_the_box(low_friction_jump, paper_param
     from jumpnav.jump.optimize import optimize_jump
     from jumpnav.jump.window import Window
 
-    box_plan = optimize_jump(paper_params, Window(0.13, 0.60), low_friction_options(geometry="box", mu_takeoff=0.5,
-                                                                                     rolling_foot=False),
-                             verify=False)
+    from jumpnav.jump.options import JumpOptions
+
+    # the earlier transfer set: one bounding box, take-off friction 0.5
+    box = JumpOptions(torque_margin=0.12, d_min_feet_m=0.04, pitch_touchdown_max_rad=0.17, min_trunk_height_m=0.10)
+    box_plan = optimize_jump(paper_params, Window(0.13, 0.60), box, verify=False)
     def td_x(res):
         return float(res.trajectory.q[np.nonzero(res.trajectory.phase == 4)[0][0], 0])
     assert td_x(low_friction_jump) < td_x(box_plan) - 0.1

@@ -212,11 +212,18 @@ class JumpOptions:
         return replace(self, **changes)
 
 
-TRANSFER_DEFAULTS = {"torque_margin": 0.12, "d_min_feet_m": 0.04, "pitch_touchdown_max_rad": 0.17,
-                     "min_trunk_height_m": 0.10}
-"""The transfer options measured best in MuJoCo on the paper's case (docs/jump_optimization.md):
-robustness 14 % -> 34 % (100 trials, benchmarks/results/jump_sim.md). land_at_rest (50 %) and rolling_foot are not in it: with
-the first the plan fails the independent check, with the second MuJoCo fails (see the docs)."""
+TRANSFER_DEFAULTS = {"torque_margin": 0.12, "pitch_touchdown_max_rad": 0.17, "min_trunk_height_m": 0.10,
+                     "geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.02, "clearance_m": 0.05,
+                     "d_min_feet_m": 0.08, "stance_force_min_n": 10.0, "rolling_foot": True,
+                     "intervals": (12, 15, 14, 12), "continuation": True}
+"""The transfer options measured best in MuJoCo on the paper's case with the controller of
+:mod:`jumpnav.control.jump_controller` (balance landing; docs/jump_control.md): torque margin,
+pitch at touchdown, trunk height, every robot part 5 cm from each bar (8 cm from the sill),
+take-off friction 0.35, free feet off the floor at once, no unloaded 'contact' foot, the rolling
+foot. Robustness of the paper's case, 100 trials: 70 % (seed 0) and 58 % (seed 1), against
+42 % and 29 % for the previous set (torque margin, sill margin, pitch, trunk height; box
+geometry, friction 0.5) with the same controller. The intervals are chosen so the plan passes
+the independent check ((12, 14, 14, 12) misses it by 0.0011 rad)."""
 
 
 LOW_FRICTION_CHANGES = {"geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.01, "clearance_m": 0.05,
@@ -229,9 +236,10 @@ LOW_FRICTION_CHANGES = {"geometry": "parts", "mu_takeoff": 0.35, "swing_clearanc
 take-off below ~0.42 converges: the box, which holds the feet, must be above the sill for the
 whole ~0.65 m between lift-off and touchdown, so the lift-off needs ~2 m/s forward from a short
 push. With ``geometry="parts"`` the landing is ~0.2 m nearer and the lift-off speed ~1.5 m/s.
-Measured (docs/jump_optimization.md): the plan passes the independent check, but in MuJoCo
-it does not yet execute (the feet still slip at friction < 0.6 and the flight misses the bars
-by less than the tracking error), so it is not part of :func:`transfer_options`."""
+Measured (docs/jump_optimization.md): the plan passes the independent check; with the balance
+landing its robustness is 44 % (100 trials, seed 0), below :data:`TRANSFER_DEFAULTS`' 70 %.
+The parts geometry, the friction 0.35, the swing clearance and the stance force went into
+:data:`TRANSFER_DEFAULTS`; the smoothness weights, knee height and landing bounds did not."""
 
 
 def low_friction_options(**changes) -> JumpOptions:
