@@ -9,14 +9,15 @@ from shapely.geometry import box
 
 from jumpnav.errors import ParameterError
 from jumpnav.jump.geometry import BodyOutline
-from jumpnav.jump.options import LOW_FRICTION_CHANGES, JumpOptions, low_friction_options
+from jumpnav.jump.options import LOW_FRICTION_CHANGES, JumpOptions
 from jumpnav.jump.phases import PHASES
 from jumpnav.jump.problem import build_problem
 from jumpnav.jump.verify import robot_shapes
 
 
 @pytest.mark.parametrize("kw", [dict(geometry="boxes"), dict(swing_clearance_m=-0.01),
-                                dict(stance_force_min_n=float("nan"))])
+                                dict(stance_force_min_n=float("nan")), dict(continuation="yes"),
+                                dict(min_knee_height_m=-0.1)])
 def test_bad_low_friction_options_are_rejected(kw):
     with pytest.raises(ParameterError):
         JumpOptions(**kw)
@@ -72,28 +73,24 @@ def test_low_friction_plan_lifts_the_feet_and_loads_the_stance(low_friction_jump
     assert ph2.grf[3, :-2].min() >= o.stance_force_min_n - 1e-4
 
 
-def test_parts_geometry_lands_nearer_than_the_box(low_friction_jump, paper_params):
+def test_parts_geometry_lands_nearer_than_the_box(low_friction_jump, paper_jump):
     """The point of geometry="parts": the one box must clear the sill for the whole flight,
     the parts only where they are over it, so the touchdown is nearer the window."""
-    from jumpnav.jump.optimize import optimize_jump
-    from jumpnav.jump.window import Window
-
-    box_plan = optimize_jump(paper_params, Window(0.13, 0.60), low_friction_options(geometry="box", mu_takeoff=0.5,
-                                                                                     rolling_foot=False),
-                             verify=False)
     def td_x(res):
         return float(res.trajectory.q[np.nonzero(res.trajectory.phase == 4)[0][0], 0])
-    assert td_x(low_friction_jump) < td_x(box_plan) - 0.1
+    assert paper_jump.options.geometry == "box"
+    assert td_x(low_friction_jump) < td_x(paper_jump) - 0.1
 
 
 def test_low_friction_plan_keeps_the_knees_up_and_the_forces_smooth(low_friction_jump):
     """min_knee_height_m in take-off, and weights.grf_smoothness: without it the take-off
-    forces alternate from node to node by ~40 % of their peak (measured), which the check does
-    not see but MuJoCo's feet cannot produce."""
+    normal forces alternate from node to node (second difference up to 0.73 of their peak,
+    measured; 0.48 in the transfer_options() plan), which the check does not see but MuJoCo's
+    feet cannot produce."""
     r = low_friction_jump
     tr = r.trajectory
     m = tr.phase <= 2
     assert tr.points[m][:, [1, 4], 1].min() >= r.options.min_knee_height_m - 1e-4
     fz = tr.grf[m][:, [1, 3]]
-    assert np.abs(np.diff(fz, axis=0)).max() <= 0.3 * fz.max()
+    assert np.abs(np.diff(fz, 2, axis=0)).max() <= 0.45 * fz.max()
     assert r.cost_terms["force_smoothness"] > 0
