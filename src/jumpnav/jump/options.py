@@ -227,11 +227,13 @@ LOW_FRICTION_CHANGES = {"geometry": "parts", "mu_takeoff": 0.35, "swing_clearanc
 """Changes to :data:`TRANSFER_DEFAULTS` for a take-off that uses at most 0.35 of friction
 (the paper's case plans 0.5). With the one bounding box of the paper (``geometry="box"``) no
 take-off below ~0.42 converges: the box, which holds the feet, must be above the sill for the
-whole ~0.65 m between lift-off and touchdown, so the lift-off needs ~2 m/s forward from a short
-push. With ``geometry="parts"`` the landing is ~0.2 m nearer and the lift-off speed ~1.5 m/s.
-Measured (docs/jump_optimization.md): the plan passes the independent check, but in MuJoCo
-it does not yet execute (the feet still slip at friction < 0.6 and the flight misses the bars
-by less than the tracking error), so it is not part of :func:`transfer_options`."""
+whole ~0.7 m between lift-off and touchdown, so the lift-off needs ~2 m/s forward from a short
+push. With ``geometry="parts"`` the landing is ~0.2 m nearer and the lift-off ~1.6 m/s.
+Measured (docs/jump_optimization.md, 100 trials): the plan passes the independent check; in
+the MuJoCo scene as it is (pyramidal friction cone) its robustness is 34 %, like
+:func:`transfer_options`, because the feet's lateral squeeze uses the diamond cone's budget;
+with an elliptic cone 72 % (12/17 trials below friction 0.5 against 0/17). Not part of
+:func:`transfer_options` for that reason."""
 
 
 def low_friction_options(**changes) -> JumpOptions:
