@@ -30,7 +30,9 @@ Constraints (named blocks, see :meth:`JumpProblem.block_names`):
   torque_speed (the motors' torque-speed curve on the lumped torques, scaled by
   1 - torque_margin like the torque bounds), trunk_height (min_trunk_height_m), box_key_points and
   box_weights (eq. 15-16), obca_distance, obca_dual_equality, obca_dual_norm (eq. 17),
-  landing_past_window (eq. 18). Joint angles and speeds, torques, force bounds and durations
+  landing_past_window (eq. 18). With ``JumpOptions.geometry="parts"`` the box, its OBCA and the
+  half-planes are replaced by part_distance and part_dual_norm (the trunk and each leg link
+  kept from each bar in every phase, duals ``part_lambda[i]``). Joint angles and speeds, torques, force bounds and durations
   are variable bounds; so are the lift-off and touchdown conditions on the forces (the leaving
   foot's force is zero at the end of phases 1 and 2; with a soft touchdown both forces start
   at zero).
