@@ -66,7 +66,8 @@ def test_transfer_preset_and_paper_defaults():
     base = JumpOptions()
     assert base.torque_margin == 0.0 and base.min_trunk_height_m == 0.0 and not base.land_at_rest
     t = transfer_options(clearance_m=0.03)
-    assert t.clearance_m == 0.03 and all(getattr(t, k) == v for k, v in TRANSFER_DEFAULTS.items())
+    assert t.clearance_m == 0.03
+    assert all(getattr(t, k) == v for k, v in TRANSFER_DEFAULTS.items() if k != "clearance_m")
 
 
 def test_problem_has_the_transfer_blocks_and_bounds(base_params):
