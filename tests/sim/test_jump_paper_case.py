@@ -102,10 +102,9 @@ def test_cli_simulate_writes_summary_and_figure(paper_case, capsys):
 
 def test_robustness_batch_does_not_regress(paper_case):
     """Ten seeded perturbed trials (mass, payload, friction 0.4-1.0, strength, latency,
-    touchdown timing) of the paper's case. The plans before the transfer options succeeded in
-    14 % of 100 trials (jump_sim benchmark); with them (torque margin, pitch at touchdown, sill and
-    trunk margins) 30-40 % succeed, and the failures are the trials with
-    friction below ~0.6. At least 3 of these 10 must succeed."""
+    touchdown timing) of the paper's case. Over 100 trials the previous plans and controller
+    succeeded in 34 %, the current ones in 61-70 % (jump_sim benchmark); these first ten draws
+    of seed 0 give 4 successes now (3 before). At least 3 must succeed."""
     from jumpnav.sim.jump_robustness import run_robustness
 
     params, ref, _ = paper_case
