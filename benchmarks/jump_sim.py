@@ -32,7 +32,7 @@ import numpy as np
 from jumpnav.control.jump_gains import JumpGains, paper_gains
 from jumpnav.control.jump_reference import load_reference
 from jumpnav.jump.optimize import optimize_jump
-from jumpnav.jump.options import JumpOptions, transfer_options
+from jumpnav.jump.options import box_transfer_options, transfer_options
 from jumpnav.jump.trajectory import save_npz
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import load_params
@@ -138,9 +138,7 @@ def main() -> None:
                   "options (box geometry, take-off friction 0.5) with the same controller.", "",
                   "| plan | seed | trials | success | friction 0.4-0.5 | 0.5-0.6 | 0.6-0.7 | 0.7-0.8 | 0.8-0.9 | "
                   "0.9-1.0 | failure reasons (trials) | time |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-        peer_opts = JumpOptions(torque_margin=0.12, d_min_feet_m=0.04, pitch_touchdown_max_rad=0.17,
-                                min_trunk_height_m=0.10)
-        peer = optimize_jump(paper_params, Window(0.13, 0.60), peer_opts)
+        peer = optimize_jump(paper_params, Window(0.13, 0.60), box_transfer_options())
         d = tmp / "peer"
         d.mkdir()
         save_npz(peer.trajectory, d / "trajectory.npz")

@@ -101,3 +101,25 @@ def test_verification_failure_tries_higher_sills_then_gives_up(tmp_path):
     # a failed verification rules out only that request, not harder ones
     assert lib.ruled_out(JumpRequest(0.13, 0.60, 0.05, 2.25)) is not None
     assert lib.ruled_out(JumpRequest(0.14, 0.60, 0.05, 2.25)) is None
+
+
+def test_backend_falls_back_to_the_next_option_set(tmp_path):
+    """The jump backend tries its option sets in order: a set that does not solve (here one
+    IPOPT iteration) gives way to the next, whose real plan is written and returned."""
+    import numpy as np
+
+    from jumpnav.behavior.jump_backends import JumpBackends
+    from jumpnav.jump.options import JumpOptions, box_transfer_options
+    from jumpnav.robot.params import load_params
+
+    msgs = []
+    b = JumpBackends(load_params(), progress=msgs.append,
+                     options=(JumpOptions(max_iter=1), box_transfer_options()))
+    geo = b.optimize(JumpRequest(sill_m=0.13, head_m=0.60, depth_m=0.05, payload_kg=0.0), tmp_path / "j")
+    assert any("option set 1 of 2 did not solve" in m for m in msgs)
+    assert geo["landing_x_m"] > geo["bar_far_x_m"]
+    saved = np.load(tmp_path / "j" / "trajectory.npz")
+    assert saved["q"].shape[1] == 7
+    with pytest.raises(SolveError, match="option set 1 of 1"):
+        JumpBackends(load_params(), options=JumpOptions(max_iter=1)).optimize(
+            JumpRequest(sill_m=0.13, head_m=0.60, depth_m=0.05, payload_kg=0.0), tmp_path / "k")

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from jumpnav.behavior.jump_library import JumpRequest
-from jumpnav.errors import JumpnavError, SolveError
+from jumpnav.errors import JumpnavError, ParameterError, SolveError
 from jumpnav.robot.params import RobotParams
 
 VERIFY_WINDOW_WIDTH_M = 0.60  # opening simulated in verification: narrower than the worlds' [m]
@@ -40,16 +40,25 @@ class JumpBackends:
         """``require_optimizer_check``: refuse a solution that fails the optimizer's own
         independent check (re-integration, exact clearance, limits). When False such a solution
         still goes on to the MuJoCo verification, which alone decides, and the check's failures
-        are kept in its summary. ``options``: the optimizer's JumpOptions (default
-        :func:`jumpnav.jump.options.transfer_options`, the plans made to run on the 3D robot)."""
-        from jumpnav.jump.options import transfer_options
+        are kept in its summary. ``options``: the optimizer's JumpOptions, or a sequence of them
+        tried in order (default: :func:`jumpnav.jump.options.transfer_options`, the plans
+        measured most robust on the 3D robot, then
+        :func:`jumpnav.jump.options.box_transfer_options`, which solves windows the first does
+        not). With more than one set, a plan is checked in MuJoCo before the next set is
+        given up on: the first set whose plan solves and runs is kept."""
+        from jumpnav.jump.options import JumpOptions, box_transfer_options, transfer_options
 
-        self.options = options if options is not None else transfer_options()
+        if options is None:
+            options = (transfer_options(), box_transfer_options())
+        self.option_sets = (options,) if isinstance(options, JumpOptions) else tuple(options)
+        if not self.option_sets or not all(isinstance(o, JumpOptions) for o in self.option_sets):
+            raise ParameterError("options must be JumpOptions or a non-empty sequence of JumpOptions")
+        self.options = self.option_sets[0]
         self.require_optimizer_check = require_optimizer_check
         self.params = params
         self.distance_m = distance_m
         self.progress = progress or (lambda m: None)
-        self._last_result = None
+        self._last_result: dict = {}
 
     def _params_for(self, payload_kg: float) -> RobotParams:
         base = self.params
@@ -57,8 +66,25 @@ class JumpBackends:
             return base
         return base.with_payload(payload_kg)
 
-    def optimize(self, req: JumpRequest, out: Path) -> dict:
+    def _solve(self, i: int, params: RobotParams, window):
         from jumpnav.jump.optimize import optimize_jump
+
+        opts = self.option_sets[i]
+        last = self._last_result.get(i)
+        warm = last if (last is not None and last.params is params) else None
+        try:
+            result = optimize_jump(params, window, opts, warm_from=warm)
+        except SolveError:
+            if warm is None:
+                raise
+            result = optimize_jump(params, window, opts)
+        if not result.success and self.require_optimizer_check:
+            raise SolveError("the optimized jump failed its independent check: "
+                             + "; ".join(result.verification.failures), status="verification")
+        self._last_result[i] = result
+        return result
+
+    def optimize(self, req: JumpRequest, out: Path) -> dict:
         from jumpnav.jump.trajectory import save_npz
         from jumpnav.jump.window import DEFAULT_DISTANCE_M, Window
 
@@ -66,24 +92,31 @@ class JumpBackends:
         head = req.head_m if req.head_m < 2.9 else math.inf
         window = Window(sill_m=req.sill_m, head_m=head, depth_m=req.depth_m,
                         distance_m=self.distance_m or DEFAULT_DISTANCE_M)
-        warm = self._last_result if (self._last_result is not None and self._last_result.params is params) else None
-        try:
-            result = optimize_jump(params, window, self.options, warm_from=warm)
-        except SolveError:
-            if warm is None:
-                raise
-            result = optimize_jump(params, window, self.options)
-        if not result.success and self.require_optimizer_check:
-            raise SolveError("the optimized jump failed its independent check: "
-                             + "; ".join(result.verification.failures), status="verification")
-        self._last_result = result
-        if not result.success:
-            self.progress("  the optimizer's own check failed (" + "; ".join(result.verification.failures)
-                          + "); MuJoCo decides")
-        out.mkdir(parents=True, exist_ok=True)
-        save_npz(result.trajectory, out / "trajectory.npz")
-        (out / "summary.json").write_text(json.dumps(result.summary(), indent=2, default=float))
-        return trajectory_geometry(result.trajectory.q, result.trajectory.obstacles)
+        problems = []
+        n = len(self.option_sets)
+        for i in range(n):
+            label = f"option set {i + 1} of {n}"
+            try:
+                result = self._solve(i, params, window)
+            except SolveError as e:
+                problems.append(f"{label}: {e}")
+                if i + 1 < n:
+                    self.progress(f"  {label} did not solve ({str(e).splitlines()[0][:90]}); trying the next")
+                continue
+            if not result.success:
+                self.progress("  the optimizer's own check failed (" + "; ".join(result.verification.failures)
+                              + "); MuJoCo decides")
+            out.mkdir(parents=True, exist_ok=True)
+            save_npz(result.trajectory, out / "trajectory.npz")
+            (out / "summary.json").write_text(json.dumps(result.summary(), indent=2, default=float))
+            if i + 1 < n:
+                ok, reason, _ = self.verify(out, req.payload_kg)
+                if not ok:
+                    problems.append(f"{label}: rejected in MuJoCo ({reason})")
+                    self.progress(f"  {label}: rejected in MuJoCo ({reason}); trying the next")
+                    continue
+            return trajectory_geometry(result.trajectory.q, result.trajectory.obstacles)
+        raise SolveError("; ".join(problems), status="fallback")
 
     def verify(self, out: Path, payload_kg: float) -> tuple[bool, str, dict]:
         from jumpnav.control.jump_reference import load_reference

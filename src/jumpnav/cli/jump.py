@@ -55,8 +55,9 @@ def add_solver_args(p: argparse.ArgumentParser) -> None:
                    help="margin d_min kept from the bars [m] (default 0.02; the sill: --feet-clearance)")
     p.add_argument("--max-iter", type=int, default=None, metavar="N", help="IPOPT iteration limit")
     p.add_argument("--transfer", action="store_true",
-                   help="plan for the 3D robot in MuJoCo: torque margin 12 %%, 4 cm from the sill, |pitch| <= 10 deg "
-                        "at touchdown, trunk >= 10 cm above the floor (jumpnav.jump.options.transfer_options)")
+                   help="plan for the 3D robot in MuJoCo: every part 5 cm from the bars (8 cm from the sill), take-off "
+                        "friction 0.35, torque margin 12 %%, |pitch| <= 10 deg at touchdown, trunk >= 10 cm above the "
+                        "floor, rolling foot (jumpnav.jump.options.transfer_options)")
     p.add_argument("--torque-margin", type=finite_nonneg, default=None, metavar="F",
                    help="fraction of the torque limits the plan leaves for feedback (default 0; --transfer: 0.12)")
     p.add_argument("--feet-clearance", type=finite_nonneg, default=None, metavar="M",

@@ -247,6 +247,19 @@ def low_friction_options(**changes) -> JumpOptions:
     return transfer_options(**{**LOW_FRICTION_CHANGES, **changes})
 
 
+BOX_TRANSFER_DEFAULTS = {"torque_margin": 0.12, "d_min_feet_m": 0.04, "pitch_touchdown_max_rad": 0.17,
+                         "min_trunk_height_m": 0.10}
+"""The earlier transfer set: the paper's one bounding box, take-off friction 0.5, with a torque
+margin, a sill margin, the pitch at touchdown and the trunk height. Paper's case robustness
+41 % (100 trials, seed 0) against :data:`TRANSFER_DEFAULTS`' 70 %, but it solves windows the
+parts geometry does not (the navigation's jump library falls back to it)."""
+
+
+def box_transfer_options(**changes) -> JumpOptions:
+    """JumpOptions with :data:`BOX_TRANSFER_DEFAULTS` (and ``changes``)."""
+    return JumpOptions(**{**BOX_TRANSFER_DEFAULTS, **changes})
+
+
 def transfer_options(**changes) -> JumpOptions:
     """JumpOptions with :data:`TRANSFER_DEFAULTS` (and ``changes``) for plans that must run on
     the 3D robot in MuJoCo."""
