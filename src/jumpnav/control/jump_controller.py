@@ -43,6 +43,7 @@ import numpy as np
 from jumpnav.control.jump_gains import JumpGains, PhaseGains
 from jumpnav.control.jump_reference import PHASE_NAMES, JumpReference
 from jumpnav.control.jump_statics import static_lumped_torques
+from jumpnav.control.leg_kinematics import LegGeometry3D, foot_jacobian
 from jumpnav.control.walking import WalkingController
 from jumpnav.errors import ModelError, ParameterError
 from jumpnav.robot.params import JOINTS, LEGS, RobotParams
@@ -120,6 +121,7 @@ class JumpController:
         self.ref = reference.resample(self.dt_s)
         self._qpos_adr: np.ndarray | None = None
         self._dof_adr: np.ndarray | None = None
+        self._rear_legs = [(i, LegGeometry3D.from_params(params, leg)) for i, leg in enumerate(LEGS) if leg[0] == "R"]
         self._walk: WalkingController | None = None
         self._walk_model = None
         self._balancing = False
@@ -342,19 +344,12 @@ class JumpController:
 
     def _rear_feet_torques(self, q: np.ndarray, pitch: float, fz_n: float) -> np.ndarray:
         """Joint torques that make the two rear feet push the trunk up with ``fz_n`` in total
-        (world vertical), each foot half: tau = -J^T f, J the sagittal foot Jacobian in the
-        trunk frame (foot x, z of the hip and knee angles, Cheetah-Software convention)."""
-        l1, l2 = self.params.leg.hip.length_m, self.params.leg.knee.length_m
-        c, s = math.cos(pitch), math.sin(pitch)
-        f_body = 0.5 * fz_n * np.array([-s, c])  # world (0, f) in the trunk frame (pitch about +y)
+        (world vertical), each foot half: tau = -J^T f with the legs' foot Jacobians in the
+        trunk frame (:func:`jumpnav.control.leg_kinematics.foot_jacobian`)."""
+        f_body = 0.5 * fz_n * np.array([-math.sin(pitch), 0.0, math.cos(pitch)])  # world (0, 0, f), pitch about +y
         tau = np.zeros(12)
-        for i, leg in enumerate(LEGS):
-            if leg[0] != "R":
-                continue
-            h, kn = q[3 * i + 1], q[3 * i + 2]
-            c1, s1, c12, s12 = math.cos(h), math.sin(h), math.cos(h + kn), math.sin(h + kn)
-            jac = np.array([[-(l1 * c1 + l2 * c12), -l2 * c12], [l1 * s1 + l2 * s12, l2 * s12]])
-            tau[3 * i + 1:3 * i + 3] = -jac.T @ f_body
+        for i, geo in self._rear_legs:
+            tau[3 * i + 1:3 * i + 3] = -(foot_jacobian(geo, (0.0, q[3 * i + 1], q[3 * i + 2])).T @ f_body)[1:]
         return tau
 
     def compute(self, data: mujoco.MjData, t_s: float | None = None) -> np.ndarray:
@@ -427,13 +422,10 @@ class JumpController:
         return bool(np.any(foot & other))
 
     def _begin_balance(self, data: mujoco.MjData, t: float, k: int) -> None:
-        g = self.gains
-        target = None
-        if self._start_pose is not None:  # stand where the plan ends, along the jump's heading
-            x0, y0, yaw = self._start_pose
-            dx = float(self.ref.q[-1, 0] - self.ref.q[0, 0])
-            target = np.array([x0 + dx * math.cos(yaw), y0 + dx * math.sin(yaw)])
-        self._walk.catch(data, t, target_xy=target, lead_s=g.landing_lead_s)
+        # stand where the plan ends, along the jump's heading (compute() saw the start pose)
+        x0, y0, yaw = self._start_pose
+        dx = float(self.ref.q[-1, 0] - self.ref.q[0, 0])
+        self._walk.catch(data, t, target_xy=np.array([x0 + dx * math.cos(yaw), y0 + dx * math.sin(yaw)]))
         self._balancing = True
         self.touchdown_s = k * self.dt_s
         # from here on the joints have no desired values: the balance stand commands forces

@@ -98,9 +98,6 @@ class JumpGains:
         hold_speed_m_s [m/s], hold_rate_rad_s [rad/s]: once the trunk's speed and rotation
             rate have stayed below these for 0.1 s after a "balance" landing, the joints are held
             where they are (stand gains, the static torques of that pose as feed-forward).
-        landing_lead_s: only when the controller never saw the trunk's starting position (it
-            was driven by compute_from_state before the landing): the balance stand's target is
-            the trunk position at touchdown plus this time x its velocity [s].
         friction_compensation: add the joints' dry friction and viscous damping (from the
             robot parameters) along the desired joint speed to the feed-forward torque of the
             jump; the planar plan has no joint friction, and in the flight and the swing of the
@@ -129,7 +126,6 @@ class JumpGains:
     friction_compensation: bool = True
     touchdown_after: float = 0.5
     touchdown_wait_s: float = 0.06
-    landing_lead_s: float = 0.25
     hold_speed_m_s: float = 0.05
     hold_rate_rad_s: float = 0.2
 
@@ -138,7 +134,7 @@ class JumpGains:
             if not isinstance(getattr(self, name), PhaseGains):
                 raise ParameterError(f"{name} must be PhaseGains, got {type(getattr(self, name)).__name__}")
         for name in ("abad_kp", "abad_kd", "crouch_s", "settle_s", "stand_blend_s", "pitch_kp", "pitch_kd",
-                     "height_kp", "height_kd", "touchdown_wait_s", "landing_lead_s", "hold_speed_m_s", "hold_rate_rad_s"):
+                     "height_kp", "height_kd", "touchdown_wait_s", "hold_speed_m_s", "hold_rate_rad_s"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ParameterError(f"{name} must be a finite number >= 0, got {v!r}")

@@ -258,7 +258,6 @@ class WalkingController:
         self._foothold_ticks = 0
         self._t = t
         self.fall: str | None = None
-        self._anchor_speed: float | None = None
         self._catch_target = False
         self.ground_z_m = 0.0
         """Height of the ground the robot stands on [m] (0: the floor; :meth:`catch` measures it)."""
@@ -269,31 +268,19 @@ class WalkingController:
             self._mode = "stand"
         self._initialized = True
 
-    def catch(self, data: mujoco.MjData, t: float, target_xy: np.ndarray | None = None, lead_s: float = 0.25,
-              anchor_speed_m_s: float = 0.3) -> None:
+    def catch(self, data: mujoco.MjData, t: float, target_xy: np.ndarray) -> None:
         """Take over a moving robot on its feet (a jump's touchdown): balance stand at once, however
-        low the trunk is, on the ground under the lowest foot.
-
-        The stand's position target is ``target_xy`` (world x, y of the trunk origin, e.g. where
-        the jump's plan ends) if given; otherwise ``lead_s`` x the body's horizontal velocity
-        ahead of it (where it can stop, not back where it touched down), moved to where the body
-        is once it is slower than ``anchor_speed_m_s``."""
-        if not (math.isfinite(anchor_speed_m_s) and anchor_speed_m_s > 0):
-            raise ParameterError(f"anchor_speed_m_s must be a finite speed > 0, got {anchor_speed_m_s!r}")
-        if not (math.isfinite(lead_s) and lead_s >= 0):
-            raise ParameterError(f"lead_s must be a finite time >= 0, got {lead_s!r}")
+        low the trunk is, on the ground under the lowest foot, with the position target
+        ``target_xy`` (world x, y of the trunk origin, e.g. where the jump's plan ends), reached by
+        a reference that moves from the body toward it."""
+        target = np.asarray(target_xy, float)
+        if target.shape != (2,) or not np.all(np.isfinite(target)):
+            raise ParameterError(f"target_xy must be 2 finite numbers (world x, y), got {target_xy!r}")
         self.reset(data, t)
         x = self.read_state(data)
         self._mode = "stand"
-        if target_xy is not None:
-            target = np.asarray(target_xy, float)
-            if target.shape != (2,) or not np.all(np.isfinite(target)):
-                raise ParameterError(f"target_xy must be 2 finite numbers (world x, y), got {target_xy!r}")
-            self._p_des = target + (x.p_com[:2] - x.p_origin[:2])
-            self._catch_target = True
-        else:
-            self._p_des = x.p_com[:2] + lead_s * x.v_com[:2]
-            self._anchor_speed = float(anchor_speed_m_s)
+        self._p_des = target + (x.p_com[:2] - x.p_origin[:2])
+        self._catch_target = True
         # the ground under the first foot down (a landing need not be at the take-off's height)
         feet_b, _ = self.four.kinematics(x.q)
         self.ground_z_m = float(np.min(x.p_origin[2] + feet_b @ x.R.T[:, 2]) - self.foot_z_m)
@@ -480,9 +467,6 @@ class WalkingController:
                                                                 -s.yaw_lead_max_rad, s.yaw_lead_max_rad))
         else:
             v_world = np.zeros(3)
-            if self._anchor_speed is not None and np.hypot(*x.v_com[:2]) < self._anchor_speed:
-                self._p_des = x.p_com[:2].copy()  # caught (see catch): stand where the body stopped
-                self._anchor_speed = None
             if self._catch_target:
                 # caught with a target (see catch): the reference moves from the body to the target
                 # at a speed that falls with the distance, so the velocity cost does not hold the
