@@ -47,6 +47,7 @@ from jumpnav.control.leg_kinematics import LegGeometry3D, foot_jacobian
 from jumpnav.control.walking import WalkingController
 from jumpnav.errors import ModelError, ParameterError
 from jumpnav.robot.params import JOINTS, LEGS, RobotParams
+from jumpnav.robot.planar import PlanarModel
 
 CONTROL_DT_S = 0.001
 """Control period [s] (1 kHz, the paper's rate)."""
@@ -130,7 +131,8 @@ class JumpController:
         self._t0: float | None = None
         self._last_k = 0
         self._jump_arrays()
-        u_static, _ = static_lumped_torques(params, reference.q[0])
+        self._planar = PlanarModel(params)
+        u_static, _ = static_lumped_torques(params, reference.q[0], self._planar)
         self._static_ff = planar_to_legs(u_static[None, :], scale=0.5)[0]
         g = self.gains
         n_c, n_s = int(round(g.crouch_s / dt_s)), int(round(g.settle_s / dt_s))
@@ -407,7 +409,7 @@ class JumpController:
         names = [f"{leg}_{j}" for leg in LEGS for j in JOINTS]
         mean = [0.5 * (q[names.index(f"{end}L_{j}")] + q[names.index(f"{end}R_{j}")])
                 for end in "FR" for j in ("hip", "knee")]
-        u, _ = static_lumped_torques(self.params, np.array([root_q[0], root_q[2], pitch, *mean]))
+        u, _ = static_lumped_torques(self.params, np.array([root_q[0], root_q[2], pitch, *mean]), self._planar)
         return planar_to_legs(u[None, :], scale=0.5)[0]
 
     def feet_on_ground(self, data: mujoco.MjData) -> bool:

@@ -15,10 +15,14 @@ from jumpnav.robot.params import RobotParams
 from jumpnav.robot.planar import PlanarModel
 
 
-def static_lumped_torques(params: RobotParams, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def static_lumped_torques(params: RobotParams, q: np.ndarray,
+                          model: PlanarModel | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(u, grf): lumped joint torques (4) [N m] and ground forces (front x, z, back x, z) [N]
-    that hold planar pose ``q`` at rest, both feet on the ground, vertical forces only."""
-    model = PlanarModel(params)
+    that hold planar pose ``q`` at rest, both feet on the ground, vertical forces only.
+
+    ``model``: the PlanarModel of ``params``, if the caller keeps one (building it costs
+    ~15 ms, evaluating it ~0.1 ms)."""
+    model = model if model is not None else PlanarModel(params)
     q = np.asarray(q, float)
     G = np.asarray(model.G(q)).ravel()
     jf = np.asarray(model.J_front(q))

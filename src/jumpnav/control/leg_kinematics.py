@@ -142,15 +142,17 @@ class FourLegs:
         self._abad = self.abad_m.tolist()
         self._ylink = self.abad_link_m.tolist()
 
-    def kinematics(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Foot positions in the body frame (4, 3) [m] and Jacobians (4, 3, 3) for q (4, 3).
+    def kinematics(self, q: np.ndarray, qd: np.ndarray | None = None):
+        """Foot positions in the body frame (4, 3) [m] and Jacobians (4, 3, 3) for q (4, 3);
+        with joint speeds ``qd`` (4, 3) also the foot velocities J qd (4, 3) [m/s].
 
         Plain floats in a loop: for four legs this is faster than numpy's per-call overhead.
         """
         l1, l2 = self.l1, self.l2
         sin, cos = math.sin, math.cos
-        P, J = [], []
-        for (q0, q1, q2), (ax, ay, az), y in zip(q.tolist(), self._abad, self._ylink):
+        P, J, V = [], [], []
+        qd_rows = qd.tolist() if qd is not None else ((0.0, 0.0, 0.0),) * len(self._abad)
+        for (q0, q1, q2), (u0, u1, u2), (ax, ay, az), y in zip(q.tolist(), qd_rows, self._abad, self._ylink):
             q12 = q1 + q2
             s1, c1, s12, c12, s0, c0 = sin(q1), cos(q1), sin(q12), cos(q12), sin(q0), cos(q0)
             dz1 = l1 * s1 + l2 * s12
@@ -158,7 +160,11 @@ class FourLegs:
             x = -dz1
             z = -(l1 * c1 + l2 * c12)
             P.append((ax + x, ay + c0 * y - s0 * z, az + s0 * y + c0 * z))
-            J.append(((0.0, z, -l2 * c12),
-                      (-s0 * y - c0 * z, -s0 * dz1, -s0 * dz2),
-                      (c0 * y - s0 * z, c0 * dz1, c0 * dz2)))
-        return np.array(P), np.array(J)
+            j00, j01, j02 = 0.0, z, -l2 * c12
+            j10, j11, j12 = -s0 * y - c0 * z, -s0 * dz1, -s0 * dz2
+            j20, j21, j22 = c0 * y - s0 * z, c0 * dz1, c0 * dz2
+            J.append(((j00, j01, j02), (j10, j11, j12), (j20, j21, j22)))
+            V.append((j01 * u1 + j02 * u2, j10 * u0 + j11 * u1 + j12 * u2, j20 * u0 + j21 * u1 + j22 * u2))
+        if qd is None:
+            return np.array(P), np.array(J)
+        return np.array(P), np.array(J), np.array(V)

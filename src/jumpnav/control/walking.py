@@ -176,11 +176,8 @@ def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
 
 def _cross_rows(w: np.ndarray, p: np.ndarray) -> np.ndarray:
     """w x p for one vector w and rows p (n, 3)."""
-    out = np.empty_like(p)
-    out[:, 0] = w[1] * p[:, 2] - w[2] * p[:, 1]
-    out[:, 1] = w[2] * p[:, 0] - w[0] * p[:, 2]
-    out[:, 2] = w[0] * p[:, 1] - w[1] * p[:, 0]
-    return out
+    w0, w1, w2 = w.tolist()
+    return p @ np.array(((0.0, w2, -w1), (-w2, 0.0, w0), (w1, -w0, 0.0)))  # rows times skew(w)^T
 
 
 def wrap_angle(a: float) -> float:
@@ -356,7 +353,8 @@ class WalkingController:
         v_o, w_b = v[:3].copy(), v[3:].copy()
         w_w = R @ w_b
         c = R @ self.body.com_offset_m
-        wc = (w_w[1] * c[2] - w_w[2] * c[1], w_w[2] * c[0] - w_w[0] * c[2], w_w[0] * c[1] - w_w[1] * c[0])
+        (w0, w1, w2), (c0, c1, c2) = w_w.tolist(), c.tolist()
+        wc = np.array((w1 * c2 - w2 * c1, w2 * c0 - w0 * c2, w0 * c1 - w1 * c0))
         return BodyState(R=R, rpy=rpy_from_rotation(R), p_origin=p_o, v_origin=v_o, omega_world=w_w, omega_body=w_b,
                          p_com=p_o + c, v_com=v_o + wc, q=data.qpos[i.qpos_adr].reshape(4, 3),
                          qd=data.qvel[i.dof_adr].reshape(4, 3))
@@ -367,8 +365,8 @@ class WalkingController:
         self._yaw_unwrapped += d
 
     def _update_still(self, x: BodyState, t: float) -> None:
-        still = (self._mode == "stand" and np.linalg.norm(x.v_com) < self.s.settle_speed_m_s
-                 and np.linalg.norm(x.omega_world) < self.s.settle_rate_rad_s)
+        still = (self._mode == "stand" and math.hypot(*x.v_com.tolist()) < self.s.settle_speed_m_s
+                 and math.hypot(*x.omega_world.tolist()) < self.s.settle_rate_rad_s)
         if not still:
             self._still_since = None
         elif self._still_since is None:
@@ -481,7 +479,7 @@ class WalkingController:
         sub = min(max(step_f - step, 0.0), 1.0)
         swing_phase = self._gait.swing_phase(step, sub)
         swinging = swing_phase >= 0
-        feet_b, J = self.four.kinematics(x.q)
+        feet_b, J, v_b = self.four.kinematics(x.q, x.qd)
         feet_w = x.p_origin + feet_b @ x.R.T
         # footholds of swinging legs (hip predicted at touchdown + Raibert offset)
         swing_s = s.mpc.dt_s * (n_seg - self._gait.durations[0]) if self._gait is self.trot else 0.0
@@ -490,7 +488,8 @@ class WalkingController:
         self._swing_p0[lifted] = feet_w[lifted]
         # footholds move slowly: refreshed at liftoff, at every MPC step and every few ticks between
         self._foothold_ticks += 1
-        if np.any(swinging) and (new_step or np.any(lifted) or self._foothold_ticks >= self.s.foothold_every_ticks):
+        any_swing = bool(swinging.any())
+        if any_swing and (new_step or lifted.any() or self._foothold_ticks >= self.s.foothold_every_ticks):
             self._foothold_ticks = 0
             t_rem = (1.0 - swing_phase) * swing_s                           # (4,)
             yaw_td = self._yaw_unwrapped + yaw_rate * t_rem
@@ -506,13 +505,12 @@ class WalkingController:
         if new_step:
             self._mpc_step = step
             self._solve_mpc(x, step, v_world, yaw_rate, feet_w)
-        v_b = np.einsum("lij,lj->li", J, x.qd)
         RT = x.R.T
         # stance: push with the MPC force, damp foot motion relative to the ground
         f_leg = -self._forces @ x.R                                          # rows: R^T (-f)
         v_still_b = -(RT @ x.v_origin) - _cross_rows(x.omega_body, feet_b)
         f_leg += s.stance_kd * (v_still_b - v_b)
-        if np.any(swinging):
+        if any_swing:
             p_w, v_w = swing_points(self._swing_p0[swinging], self._foothold[swinging], s.swing.apex_m,
                                     swing_phase[swinging], max(swing_s, 1e-3),
                                     s.swing.xy_fraction_at(math.hypot(self._cmd_filt[0], self._cmd_filt[1])),
