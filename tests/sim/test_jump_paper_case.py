@@ -19,6 +19,7 @@ from jumpnav.jump.optimize import optimize_jump
 from jumpnav.jump.options import transfer_options
 from jumpnav.jump.trajectory import save_npz
 from jumpnav.jump.window import Window
+from jumpnav.robot.mjcf import home_qpos
 from jumpnav.robot.params import load_params
 from jumpnav.sim.indexing import joint_names
 from jumpnav.sim.jump_sim import simulate_jump
@@ -56,7 +57,7 @@ def test_paper_case_clears_without_touching_and_lands(nominal, paper_case):
     assert np.all(np.abs(log.tau) <= limits + 1e-9)
 
 
-def test_balance_landing_takes_over_at_the_measured_touchdown(nominal):
+def test_balance_landing_takes_over_at_the_measured_touchdown(nominal, paper_case):
     res, log, _ = nominal
     # the first foot contact (MuJoCo) and the controller's switch to the balance stand agree
     assert res.landing_switch_s is not None and res.touchdown_s is not None
@@ -66,6 +67,12 @@ def test_balance_landing_takes_over_at_the_measured_touchdown(nominal):
     assert np.all(np.isnan(log.q_des[after]))  # the joints have no desired values any more
     assert np.all(np.isfinite(log.q_des[t_rel < res.landing_switch_s - 0.002]))
     assert log.stage[-1] == 5  # the balance stand reported the robot standing still
+    # once the landing is caught, the joints blend to the standing pose (JumpGains.handover_*)
+    # instead of the balance stand creeping the trunk over the feet
+    t_stand = t_rel[log.stage == 5][0]
+    assert 0.2 <= t_stand - res.landing_switch_s < 0.5
+    q_home = home_qpos(paper_case[0])[7:]
+    assert np.max(np.abs(log.q[-1] - q_home)) < 0.05
 
 
 def test_left_and_right_legs_stay_symmetric(nominal):

@@ -220,6 +220,12 @@ class JumpController:
         self._start_pose: tuple[float, float, float] | None = None
         self.touchdown_s = None
         self._build_timeline(q_stand)
+        self._q_stand = q_stand.copy()
+        mean = [0.5 * (q_stand[3 * LEGS.index(f"{end}L") + j] + q_stand[3 * LEGS.index(f"{end}R") + j])
+                for end in "FR" for j in (1, 2)]
+        u, _ = static_lumped_torques(self.params, np.array([0.0, self.params.standing_height_m(), 0.0, *mean]),
+                                     self._planar)
+        self._ff_stand = planar_to_legs(u[None, :], scale=0.5)[0]
 
     def _build_timeline(self, q_stand: np.ndarray) -> None:
         g, dt = self.gains, self.dt_s
@@ -378,18 +384,30 @@ class JumpController:
             if self._balancing:
                 self._last_k = k
                 q, qd = data.qpos[self._qpos_adr], data.qvel[self._dof_adr]
-                if self._hold is not None:  # still: hold the joints with the balance stand's last torques
-                    q_hold, ff_hold = self._hold
-                    return ff_hold + self._kp_stand * (q_hold - q) - self._kd_stand * qd
+                if self._hold is not None:  # joint hold (a blend to the standing pose, then still)
+                    t_h, dur, q_a, q_b, ff_a, ff_b = self._hold
+                    u = 1.0 if dur <= 0 else min((t - t_h) / dur, 1.0)
+                    sm = u * u * (3.0 - 2.0 * u)
+                    rate = 0.0 if u >= 1.0 else 6.0 * u * (1.0 - u) / dur
+                    return (ff_a + sm * (ff_b - ff_a) + self._kp_stand * (q_a + sm * (q_b - q_a) - q)
+                            + self._kd_stand * (rate * (q_b - q_a) - qd))
                 tau = self._walk.compute(data, t)
                 v = data.qvel[self._root_dof:self._root_dof + 6]
                 g = self.gains
+                if (g.handover_speed_m_s > 0 and t - self._balance_t0 >= g.handover_after_s
+                        and math.hypot(*v[:3].tolist()) < g.handover_speed_m_s
+                        and math.hypot(*v[3:].tolist()) < g.handover_rate_rad_s):
+                    self._stage[k:] = 5
+                    self._hold = (t, g.stand_blend_s, q.copy(), self._q_stand.copy(),
+                                  self._static_torques_now(data), self._ff_stand)
+                    return tau
                 if (np.linalg.norm(v[:3]) < g.hold_speed_m_s and np.linalg.norm(v[3:]) < g.hold_rate_rad_s
                         and self._walk.position_error_m(data) < HOLD_POSITION_M):
                     self._settled_since = t if self._settled_since is None else self._settled_since
                     if t - self._settled_since >= HOLD_AFTER_S:
                         self._stage[k:] = 5
-                        self._hold = (q.copy(), self._static_torques_now(data))
+                        ff = self._static_torques_now(data)
+                        self._hold = (t, 0.0, q.copy(), q.copy(), ff, ff)
                 else:
                     self._settled_since = None
                 return tau
@@ -429,6 +447,7 @@ class JumpController:
         dx = float(self.ref.q[-1, 0] - self.ref.q[0, 0])
         self._walk.catch(data, t, target_xy=np.array([x0 + dx * math.cos(yaw), y0 + dx * math.sin(yaw)]))
         self._balancing = True
+        self._balance_t0 = t
         self.touchdown_s = k * self.dt_s
         # from here on the joints have no desired values: the balance stand commands forces
         self._q[k:] = np.nan

@@ -98,6 +98,13 @@ class JumpGains:
         hold_speed_m_s [m/s], hold_rate_rad_s [rad/s]: once the trunk's speed and rotation
             rate have stayed below these for 0.1 s after a "balance" landing, the joints are held
             where they are (stand gains, the static torques of that pose as feed-forward).
+        handover_speed_m_s [m/s], handover_rate_rad_s [rad/s], handover_after_s [s]: once the
+            balance stand has caught the landing (at least ``handover_after_s`` after the
+            touchdown, trunk slower than both), the joints blend from where they are to the
+            standing pose over ``stand_blend_s`` (stand gains, feed-forward from the statics of
+            the pose to those of the standing pose) and hold it; the blend carries the trunk
+            over the feet where the balance stand would creep there at 0.3 m/s, for a fraction
+            of its cost per tick. 0 speed: no handover (the hold above only).
         friction_compensation: add the joints' dry friction and viscous damping (from the
             robot parameters) along the desired joint speed to the feed-forward torque of the
             jump; the planar plan has no joint friction, and in the flight and the swing of the
@@ -128,13 +135,17 @@ class JumpGains:
     touchdown_wait_s: float = 0.06
     hold_speed_m_s: float = 0.05
     hold_rate_rad_s: float = 0.2
+    handover_speed_m_s: float = 0.4
+    handover_rate_rad_s: float = 0.5
+    handover_after_s: float = 0.2
 
     def __post_init__(self):
         for name in ("all_feet", "rear_feet", "flight", "landing_start", "landing_end", "stand"):
             if not isinstance(getattr(self, name), PhaseGains):
                 raise ParameterError(f"{name} must be PhaseGains, got {type(getattr(self, name)).__name__}")
         for name in ("abad_kp", "abad_kd", "crouch_s", "settle_s", "stand_blend_s", "pitch_kp", "pitch_kd",
-                     "height_kp", "height_kd", "touchdown_wait_s", "hold_speed_m_s", "hold_rate_rad_s"):
+                     "height_kp", "height_kd", "touchdown_wait_s", "hold_speed_m_s", "hold_rate_rad_s",
+                     "handover_speed_m_s", "handover_rate_rad_s", "handover_after_s"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ParameterError(f"{name} must be a finite number >= 0, got {v!r}")
