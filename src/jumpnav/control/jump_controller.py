@@ -43,11 +43,12 @@ import numpy as np
 from jumpnav.control.jump_gains import JumpGains, PhaseGains
 from jumpnav.control.jump_reference import PHASE_NAMES, JumpReference
 from jumpnav.control.jump_statics import static_lumped_torques
-from jumpnav.control.leg_kinematics import LegGeometry3D, foot_jacobian
+from jumpnav.control.leg_kinematics import LegGeometry3D
 from jumpnav.control.walking import WalkingController
 from jumpnav.errors import ModelError, ParameterError
 from jumpnav.robot.params import JOINTS, LEGS, RobotParams
 from jumpnav.robot.planar import PlanarModel
+from jumpnav.sim.indexing import as_slice
 
 CONTROL_DT_S = 0.001
 """Control period [s] (1 kHz, the paper's rate)."""
@@ -184,8 +185,8 @@ class JumpController:
             jids = [model.joint(f"{leg}_{j}").id for leg in LEGS for j in JOINTS]
         except KeyError as e:
             raise ModelError(f"model has no Mini Cheetah joint {e}") from None
-        self._qpos_adr = np.array([model.jnt_qposadr[j] for j in jids])
-        self._dof_adr = np.array([model.jnt_dofadr[j] for j in jids])
+        self._qpos_adr = as_slice([model.jnt_qposadr[j] for j in jids])
+        self._dof_adr = as_slice([model.jnt_dofadr[j] for j in jids])
         root = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
         if not root:
             raise ModelError("model has no free joint (the trunk must float)")
@@ -335,10 +336,13 @@ class JumpController:
         (JumpGains.pitch_kp/kd, height_kp/kd). Without the MuJoCo data the landing is the
         joint-space timeline (the "balance" mode plays its "absorb" part); :meth:`compute`
         does the contact-triggered balance landing."""
-        k = self._index(t_s)
-        self._last_k = k
         if self._balancing:
             raise ParameterError("the balance landing has begun: call compute(data, t), which runs the balance stand")
+        return self._eq18(self._index(t_s), q, qd, pitch, pitch_rate, height, height_rate)
+
+    def _eq18(self, k: int, q: np.ndarray, qd: np.ndarray, pitch: float | None, pitch_rate: float | None,
+              height: float | None, height_rate: float | None) -> np.ndarray:
+        self._last_k = k
         tau = self._ff[k] + self._kp[k] * (self._q[k] - q) + self._kd[k] * (self._qd[k] - qd)
         g = self.gains
         if self._pitch_on[k] and pitch is not None:
@@ -354,10 +358,16 @@ class JumpController:
         """Joint torques that make the two rear feet push the trunk up with ``fz_n`` in total
         (world vertical), each foot half: tau = -J^T f with the legs' foot Jacobians in the
         trunk frame (:func:`jumpnav.control.leg_kinematics.foot_jacobian`)."""
-        f_body = 0.5 * fz_n * np.array([-math.sin(pitch), 0.0, math.cos(pitch)])  # world (0, 0, f), pitch about +y
+        fx, fz = -0.5 * fz_n * math.sin(pitch), 0.5 * fz_n * math.cos(pitch)  # world (0, 0, f), pitch about +y
         tau = np.zeros(12)
         for i, geo in self._rear_legs:
-            tau[3 * i + 1:3 * i + 3] = -(foot_jacobian(geo, (0.0, q[3 * i + 1], q[3 * i + 2])).T @ f_body)[1:]
+            # the x and z rows of foot_jacobian at abad 0 (hip and knee columns), in floats: this
+            # runs every tick of the push-off
+            q1, q2 = float(q[3 * i + 1]), float(q[3 * i + 2])
+            l1, l2 = geo.hip_link_m, geo.knee_link_m
+            c1, c12, s1, s12 = math.cos(q1), math.cos(q1 + q2), math.sin(q1), math.sin(q1 + q2)
+            tau[3 * i + 1] = (l1 * c1 + l2 * c12) * fx - (l1 * s1 + l2 * s12) * fz
+            tau[3 * i + 2] = l2 * c12 * fx - l2 * s12 * fz
         return tau
 
     def compute(self, data: mujoco.MjData, t_s: float | None = None) -> np.ndarray:
@@ -376,8 +386,8 @@ class JumpController:
             w, x, y, z = data.qpos[self._root_qpos + 3:self._root_qpos + 7]
             self._start_pose = (float(data.qpos[self._root_qpos]), float(data.qpos[self._root_qpos + 1]),
                                 math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+        k = self._index(t)
         if self.gains.landing_mode == "balance":
-            k = self._index(t)
             if not self._balancing and k >= self._k_touchdown_min and (
                     k >= self._k_touchdown_max or self.feet_on_ground(data)):
                 self._begin_balance(data, t, k)
@@ -387,6 +397,8 @@ class JumpController:
                 if self._hold is not None:  # joint hold (a blend to the standing pose, then still)
                     t_h, dur, q_a, q_b, ff_a, ff_b = self._hold
                     u = 1.0 if dur <= 0 else min((t - t_h) / dur, 1.0)
+                    if u >= 1.0:
+                        return ff_b + self._kp_stand * (q_b - q) - self._kd_stand * qd
                     sm = u * u * (3.0 - 2.0 * u)
                     rate = 0.0 if u >= 1.0 else 6.0 * u * (1.0 - u) / dur
                     return (ff_a + sm * (ff_b - ff_a) + self._kp_stand * (q_a + sm * (q_b - q_a) - q)
@@ -414,8 +426,8 @@ class JumpController:
         root_q = data.qpos[self._root_qpos:self._root_qpos + 7]
         root_v = data.qvel[self._root_dof:self._root_dof + 6]
         pitch, rate = trunk_pitch(root_q, root_v)
-        return self.compute_from_state(data.qpos[self._qpos_adr], data.qvel[self._dof_adr], t, pitch, rate,
-                                       float(root_q[2]), float(root_v[2]))
+        return self._eq18(k, data.qpos[self._qpos_adr], data.qvel[self._dof_adr], pitch, rate,
+                          float(root_q[2]), float(root_v[2]))
 
     def _static_torques_now(self, data: mujoco.MjData) -> np.ndarray:
         """12 joint torques that hold the robot's current pose with vertical ground forces (the

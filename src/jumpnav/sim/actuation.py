@@ -24,12 +24,16 @@ class TorqueLimiter:
         self._k = strength * n * 1.5 * a.motor_kt_nm_per_a / a.motor_resistance_ohm
         self._bemf = 2.0 * a.motor_kt_nm_per_a * n
         self._v = a.battery_voltage_v
+        # k (+-V - bemf qd) = +-kV - (k bemf) qd, with the products formed once
+        self._kv = self._k * self._v
+        self._kb = self._k * self._bemf
+        self._neg_tau_max = -self.tau_max
 
     def limits(self, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(lo, hi) available torques [N m] at joint speeds qd [rad/s]."""
-        e = self._bemf * qd
-        hi = np.minimum(self.tau_max, self._k * (self._v - e))
-        lo = np.maximum(-self.tau_max, self._k * (-self._v - e))
+        e = self._kb * qd
+        hi = np.minimum(self.tau_max, self._kv - e)
+        lo = np.maximum(self._neg_tau_max, -self._kv - e)
         return lo, hi
 
     def clamp(self, tau: np.ndarray, qd: np.ndarray) -> np.ndarray:

@@ -15,6 +15,15 @@ from jumpnav.errors import ModelError
 from jumpnav.robot.params import JOINTS, LEGS
 
 
+def as_slice(ids: np.ndarray):
+    """A contiguous index array as a slice (a view, cheaper to read and write every step);
+    other index arrays are returned as they are."""
+    ids = np.asarray(ids)
+    if ids.size and np.all(np.diff(ids) == 1):
+        return slice(int(ids[0]), int(ids[-1]) + 1)
+    return ids
+
+
 def joint_names() -> list[str]:
     """The 12 actuated joint names, FL abad .. RR knee."""
     return [f"{leg}_{j}" for leg in LEGS for j in JOINTS]

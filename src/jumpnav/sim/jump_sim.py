@@ -28,7 +28,7 @@ from jumpnav.errors import ParameterError
 from jumpnav.robot.mjcf import home_qpos
 from jumpnav.robot.params import LEGS, RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
-from jumpnav.sim.indexing import RobotIndex, joint_names
+from jumpnav.sim.indexing import RobotIndex, as_slice, joint_names
 from jumpnav.sim.jump_scene import WindowScene, build_window_scene
 
 UPRIGHT_LIMIT_DEG = 20.0
@@ -210,14 +210,6 @@ def _apply_perturbation(model: mujoco.MjModel, p: JumpPerturbation) -> None:
         model.actuator_ctrlrange *= p.strength
 
 
-def _as_slice(ids: np.ndarray):
-    """A contiguous index array as a slice (a view, cheaper to read and write every step)."""
-    ids = np.asarray(ids)
-    if ids.size and np.all(np.diff(ids) == 1):
-        return slice(int(ids[0]), int(ids[-1]) + 1)
-    return ids
-
-
 def _note_contacts(model, data, ncon, kind, touched: dict) -> None:
     """Record the robot geoms touching a window or touching the ground with a non-foot
     part (rare events, looked up only when they happen) and the time they first did."""
@@ -308,7 +300,7 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
     n_stand = int(round(cfg.stand_s / CONTROL_DT_S))
     n_ctrl = int(round((ctrl.timeline_duration_s + cfg.after_s) / CONTROL_DT_S)) + 1
     q_home = qpos0[7:].copy()
-    qa, da, act = _as_slice(idx.qpos_adr), _as_slice(idx.dof_adr), _as_slice(idx.actuator_id)
+    qa, da, act = as_slice(idx.qpos_adr), as_slice(idx.dof_adr), as_slice(idx.actuator_id)
     root_q, root_v = idx.root_qpos_adr, idx.root_dof_adr
     # state history for the latency (one entry per physics step)
     hist_len = lat_steps + 1
@@ -340,11 +332,10 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
             qpos_obs, qvel_obs = hist_q[j], hist_qd[j]
         else:
             qpos_obs, qvel_obs = data.qpos, data.qvel
-        q_obs, qd_obs = qpos_obs[qa], qvel_obs[da]
         qd_now = data.qvel[da]
         i = k - n_stand
         if i < 0:
-            tau_cmd = STAND_KP * (q_home - q_obs) - STAND_KD * qd_obs
+            tau_cmd = STAND_KP * (q_home - qpos_obs[qa]) - STAND_KD * qvel_obs[da]
         else:
             if i == 0:
                 ctrl.start(t, q_stand=q_home)
