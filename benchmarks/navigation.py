@@ -51,8 +51,10 @@ def main() -> None:
               f"{res['window_only_success_walking_only']:.0%} of them (target 0 %), jumping "
               f"{res['window_only_success_jumping']:.0%}",
               f"- successful runs with no collision and no fall: {res['successful_runs_without_collision_or_fall']}",
-              f"- closed-loop real-time factor (simulated / wall time, all runs): **{res['realtime_factor']}** "
-              "(target >= 2, aim 5)", f"- benchmark wall time: {time.perf_counter() - t0:.0f} s", "",
+              f"- closed-loop real-time factor (simulated / wall time, all runs): **{res['realtime_factor_loop']}** "
+              f"without the on-demand jump optimization and its MuJoCo check ({res['jump_selection_wall_s']:.0f} s "
+              f"of wall time, the robot standing), **{res['realtime_factor']}** with it (target >= 2, aim 5)",
+              f"- benchmark wall time: {time.perf_counter() - t0:.0f} s", "",
               "| world | jumping | jumps | collisions | reason | walking only | reason |", "|---|---|---|---|---|---|---|"]
     for r in res["worlds"]:
         j, w = r["jumping"], r["walking_only"]

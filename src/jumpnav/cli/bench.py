@@ -61,7 +61,7 @@ def bench_navigation(params, n_worlds: int, seed: int, out: Path | None = None, 
                           library=None if walking_only else libraries[key], progress=lambda m: None,
                           perfect_sensing=perfect_sensing, seed=seed + i)
             row[label] = {k: s[k] for k in ("reached_goal", "final_distance_m", "jumps", "falls", "collisions",
-                                            "sim_time_s", "wall_time_s", "reason")}
+                                            "sim_time_s", "wall_time_s", "jump_selection_wall_s", "reason")}
         rows.append(row)
         j, w = row["jumping"], row["walking_only"]
         progress(f"[{i + 1}/{n_worlds}] {world.name}: jumping {'OK ' if j['reached_goal'] else 'FAIL'} "
@@ -77,6 +77,7 @@ def bench_navigation(params, n_worlds: int, seed: int, out: Path | None = None, 
     wo = [r for r in rows if r["window_only"]]
     sim = sum(r[k]["sim_time_s"] for r in rows for k in ("jumping", "walking_only"))
     wall = sum(r[k]["wall_time_s"] for r in rows for k in ("jumping", "walking_only"))
+    selection = sum(r[k]["jump_selection_wall_s"] for r in rows for k in ("jumping", "walking_only"))
     ok_runs = [r["jumping"] for r in rows if r["jumping"]["reached_goal"]]
     return {
         "worlds": rows, "n_worlds": n_worlds, "seed": seed, "perfect_sensing": perfect_sensing,
@@ -87,6 +88,10 @@ def bench_navigation(params, n_worlds: int, seed: int, out: Path | None = None, 
         "window_only_success_walking_only": rate(wo, "walking_only"),
         "successful_runs_without_collision_or_fall": sum(1 for r in ok_runs if r["collisions"] == 0 and r["falls"] == 0),
         "realtime_factor": round(sim / wall, 3) if wall > 0 else None,
+        # the same without the on-demand jump optimization and its MuJoCo check (the robot stands
+        # meanwhile; with a filled jump library there is none)
+        "jump_selection_wall_s": round(selection, 3),
+        "realtime_factor_loop": round(sim / (wall - selection), 3) if wall > selection else None,
     }
 
 
