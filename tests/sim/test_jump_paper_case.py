@@ -63,8 +63,9 @@ def test_balance_landing_takes_over_at_the_measured_touchdown(nominal, paper_cas
     assert res.landing_switch_s is not None and res.touchdown_s is not None
     assert abs(res.landing_switch_s - res.touchdown_s) <= 0.0025
     t_rel = log.t_s - log.ref_t_s
-    after = t_rel > res.landing_switch_s + 0.002
-    assert np.all(np.isnan(log.q_des[after]))  # the joints have no desired values any more
+    after = (t_rel > res.landing_switch_s + 0.002) & (log.stage == 4)
+    assert after.sum() > 100
+    assert np.all(np.isnan(log.q_des[after]))  # the balance stand commands forces, not joints
     assert np.all(np.isfinite(log.q_des[t_rel < res.landing_switch_s - 0.002]))
     assert log.stage[-1] == 5  # the balance stand reported the robot standing still
     # once the landing is caught, the joints blend to the standing pose (JumpGains.handover_*)
@@ -73,6 +74,7 @@ def test_balance_landing_takes_over_at_the_measured_touchdown(nominal, paper_cas
     assert 0.2 <= t_stand - res.landing_switch_s < 0.5
     q_home = home_qpos(paper_case[0])[7:]
     assert np.max(np.abs(log.q[-1] - q_home)) < 0.05
+    assert np.allclose(log.q_des[-1], q_home)  # the blend's desired joints end at the standing pose
 
 
 def test_left_and_right_legs_stay_symmetric(nominal):

@@ -400,26 +400,25 @@ class JumpController:
                     if u >= 1.0:
                         return ff_b + self._kp_stand * (q_b - q) - self._kd_stand * qd
                     sm = u * u * (3.0 - 2.0 * u)
-                    rate = 0.0 if u >= 1.0 else 6.0 * u * (1.0 - u) / dur
-                    return (ff_a + sm * (ff_b - ff_a) + self._kp_stand * (q_a + sm * (q_b - q_a) - q)
-                            + self._kd_stand * (rate * (q_b - q_a) - qd))
+                    rate = 6.0 * u * (1.0 - u) / dur
+                    q_des, qd_des, ff = q_a + sm * (q_b - q_a), rate * (q_b - q_a), ff_a + sm * (ff_b - ff_a)
+                    self._q[k], self._qd[k], self._ff[k] = q_des, qd_des, ff  # desired values, for the log
+                    return ff + self._kp_stand * (q_des - q) + self._kd_stand * (qd_des - qd)
                 tau = self._walk.compute(data, t)
                 v = data.qvel[self._root_dof:self._root_dof + 6]
                 g = self.gains
                 if (g.handover_speed_m_s > 0 and t - self._balance_t0 >= g.handover_after_s
                         and math.hypot(*v[:3].tolist()) < g.handover_speed_m_s
                         and math.hypot(*v[3:].tolist()) < g.handover_rate_rad_s):
-                    self._stage[k:] = 5
-                    self._hold = (t, g.stand_blend_s, q.copy(), self._q_stand.copy(),
-                                  self._static_torques_now(data), self._ff_stand)
+                    self._start_hold(k, (t, g.stand_blend_s, q.copy(), self._q_stand.copy(),
+                                         self._static_torques_now(data), self._ff_stand))
                     return tau
                 if (np.linalg.norm(v[:3]) < g.hold_speed_m_s and np.linalg.norm(v[3:]) < g.hold_rate_rad_s
                         and self._walk.position_error_m(data) < HOLD_POSITION_M):
                     self._settled_since = t if self._settled_since is None else self._settled_since
                     if t - self._settled_since >= HOLD_AFTER_S:
-                        self._stage[k:] = 5
                         ff = self._static_torques_now(data)
-                        self._hold = (t, 0.0, q.copy(), q.copy(), ff, ff)
+                        self._start_hold(k, (t, 0.0, q.copy(), q.copy(), ff, ff))
                 else:
                     self._settled_since = None
                 return tau
@@ -428,6 +427,15 @@ class JumpController:
         pitch, rate = trunk_pitch(root_q, root_v)
         return self._eq18(k, data.qpos[self._qpos_adr], data.qvel[self._dof_adr], pitch, rate,
                           float(root_q[2]), float(root_v[2]))
+
+    def _start_hold(self, k: int, hold: tuple) -> None:
+        """From step k on: the joint hold ``(t0, blend duration, q from, q to, ff from, ff to)``;
+        the timeline's desired values become the hold's (the blend overwrites them as it goes)."""
+        self._hold = hold
+        self._stage[k:] = 5
+        # (step k itself is still the balance stand's)
+        self._q[k + 1:], self._qd[k + 1:], self._ff[k + 1:] = hold[3], 0.0, hold[5]
+        self._kp[k + 1:], self._kd[k + 1:] = self._kp_stand, self._kd_stand
 
     def _static_torques_now(self, data: mujoco.MjData) -> np.ndarray:
         """12 joint torques that hold the robot's current pose with vertical ground forces (the
