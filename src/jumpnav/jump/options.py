@@ -214,16 +214,18 @@ class JumpOptions:
 
 TRANSFER_DEFAULTS = {"torque_margin": 0.12, "pitch_touchdown_max_rad": 0.17, "min_trunk_height_m": 0.10,
                      "geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.02, "clearance_m": 0.05,
-                     "d_min_feet_m": 0.08, "stance_force_min_n": 10.0, "rolling_foot": True,
+                     "d_min_feet_m": 0.08, "stance_force_min_n": 30.0, "rolling_foot": True,
                      "intervals": (12, 15, 14, 12), "continuation": True}
 """The transfer options measured best in MuJoCo on the paper's case with the controller of
 :mod:`jumpnav.control.jump_controller` (balance landing; docs/jump_control.md): torque margin,
 pitch at touchdown, trunk height, every robot part 5 cm from each bar (8 cm from the sill),
-take-off friction 0.35, free feet off the floor at once, no unloaded 'contact' foot, the rolling
-foot. Robustness of the paper's case, 100 trials: 70 % (seed 0) and 58 % (seed 1), against
-42 % and 29 % for the previous set (torque margin, sill margin, pitch, trunk height; box
-geometry, friction 0.5) with the same controller. The intervals are chosen so the plan passes
-the independent check ((12, 14, 14, 12) misses it by 0.0011 rad)."""
+take-off friction 0.35, free feet off the floor at once, every contact foot loaded with at
+least 30 N (lumped) until its lift-off, the rolling foot. Robustness of the paper's case, 100
+trials (docs/jump_optimization.md, "Session 3"): 74 % (seed 0), 67 % (seed 1), 72 % (seed 2)
+against 70 %, 61 %, 61 % with a 10 N minimum; 95 % of the 190 trials with friction >= 0.6 (83 %
+with 10 N). Every trial with friction < 0.5 fails with either. The intervals are chosen so the
+plan passes the independent check ((12, 14, 14, 12) missed it by 0.0011 rad; (12, 16, 14, 12)
+passes but its robustness is 53 %, seed 0)."""
 
 
 LOW_FRICTION_CHANGES = {"geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.01, "clearance_m": 0.05,
