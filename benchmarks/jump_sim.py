@@ -43,6 +43,7 @@ CASES = (("paper: 0.13 m sill, 2.25 kg", 0.13, 0.60, 2.25),
          ("0.24 m sill, no payload", 0.24, 0.60, 0.0),
          ("0.30 m sill, no payload (aim)", 0.30, 0.60, 0.0))
 OUT = Path(__file__).resolve().parent / "results" / "jump_sim.md"
+SPEED_RUNS = 5
 
 
 def bare_physics_cpu_s(scene, sim_time_s: float) -> float:
@@ -91,7 +92,10 @@ def main() -> None:
         save_npz(traj, d / "trajectory.npz")
         ref = load_reference(d, params)
         r, log, scene = simulate_jump(params, ref)
-        bare = bare_physics_cpu_s(scene, r.sim_time_s)
+        # speed: the best of SPEED_RUNS runs of the same (deterministic) jump and of the peer,
+        # as timeit does: the machine is shared, and the minimum is the least disturbed run
+        cpu = min([r.cpu_time_s] + [simulate_jump(params, ref)[0].cpu_time_s for _ in range(SPEED_RUNS - 1)])
+        bare = min(bare_physics_cpu_s(scene, r.sim_time_s) for _ in range(SPEED_RUNS))
         rp, _, _ = simulate_jump(params, ref, gains=paper_gains())
         paper_rows.append((label, "yes" if r.success else "no (" + ", ".join(r.failures) + ")",
                            "yes" if rp.success else "no (" + ", ".join(rp.failures) + ")"))
@@ -99,8 +103,8 @@ def main() -> None:
         rows.append((label, f"{'yes' if opt_ok else 'no'} ({opt_s:.1f} s){' ' + opt_note if opt_note else ''}",
                      "yes" if r.cleared else "no", str(r.window_contacts), "yes" if r.landed_upright else "no",
                      f"{100 * r.min_bar_clearance_m:.1f}", f"{worst:.3f}", f"{100 * r.torque_saturation_fraction:.0f}",
-                     f"{r.realtime_factor_cpu:.1f}x ({r.realtime_factor:.1f}x wall)",
-                     f"{r.cpu_time_s / bare:.2f}"))
+                     f"{r.sim_time_s / cpu:.1f}x (one run: {r.realtime_factor_cpu:.1f}x CPU, {r.realtime_factor:.1f}x wall)",
+                     f"{cpu / bare:.2f}"))
         details[label] = r.to_dict()
         if sill == 0.13:
             paper_ref, paper_params = ref, params
@@ -108,11 +112,13 @@ def main() -> None:
              f"Machine: {platform.machine()}, Python {platform.python_version()}, MuJoCo {mujoco.__version__}; "
              "one process, 1 kHz controller in Python, 0.5 ms physics step, TorqueLimiter every step.", "",
              "| case | optimized (time) | cleared | window contacts | upright | min bar clearance [cm] | "
-             "max joint error [rad] | torque saturated [% steps] | real time (CPU) | loop / bare MuJoCo |",
+             "max joint error [rad] | torque saturated [% steps] | real time (CPU, best of 5) | loop / bare MuJoCo |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
     lines += ["", "*loop / bare MuJoCo*: CPU time of the whole simulated jump (controller, limiter, contact "
-              "counting, logging) over MuJoCo stepping the same scene for the same time alone (the peer)."]
+              "counting, logging) over MuJoCo stepping the same scene for the same time alone (the peer: from the "
+              "standing keyframe with no torques, so the robot folds onto the floor and MuJoCo has more contacts "
+              "than in the jump), each the best of 5 runs."]
     lines += ["", "## This controller against the paper's (same plan, same MuJoCo scene)", "",
               "| case | jumpnav defaults (`JumpGains()`) | paper's controller (`paper_gains()`: eq. 18, Kp 10 / Kd 1, "
               "plan landing, lambda 0.5) |", "|---|---|---|"]
