@@ -68,13 +68,16 @@ def test_balance_landing_takes_over_at_the_measured_touchdown(nominal, paper_cas
     assert np.all(np.isnan(log.q_des[after]))  # the balance stand commands forces, not joints
     assert np.all(np.isfinite(log.q_des[t_rel < res.landing_switch_s - 0.002]))
     assert log.stage[-1] == 5  # the balance stand reported the robot standing still
-    # once the landing is caught, the joints blend to the standing pose (JumpGains.handover_*)
-    # instead of the balance stand creeping the trunk over the feet
+    # once the landing is caught, the joints blend to the pose that stands the trunk level at the
+    # standing height over the feet where they landed (JumpGains.handover_*), instead of the
+    # balance stand creeping the trunk over the feet
     t_stand = t_rel[log.stage == 5][0]
     assert 0.2 <= t_stand - res.landing_switch_s < 0.5
-    q_home = home_qpos(paper_case[0])[7:]
-    assert np.max(np.abs(log.q[-1] - q_home)) < 0.05
-    assert np.allclose(log.q_des[-1], q_home)  # the blend's desired joints end at the standing pose
+    params = paper_case[0]
+    assert np.max(np.abs(log.q[-1] - log.q_des[-1])) < 0.05
+    assert abs(log.base[-1, 1] - params.standing_height_m()) < 0.02
+    assert abs(log.roll_pitch_deg[-1, 1]) < 2.0
+    assert np.max(np.abs(log.q_des[-1] - home_qpos(params)[7:])) < 0.3  # a standing pose, feet as landed
 
 
 def test_left_and_right_legs_stay_symmetric(nominal):

@@ -43,7 +43,7 @@ import numpy as np
 from jumpnav.control.jump_gains import JumpGains, PhaseGains
 from jumpnav.control.jump_reference import PHASE_NAMES, JumpReference
 from jumpnav.control.jump_statics import static_lumped_torques
-from jumpnav.control.leg_kinematics import LegGeometry3D
+from jumpnav.control.leg_kinematics import LegGeometry3D, foot_position, inverse_kinematics
 from jumpnav.control.walking import WalkingController
 from jumpnav.errors import ModelError, ParameterError
 from jumpnav.robot.params import JOINTS, LEGS, RobotParams
@@ -123,7 +123,8 @@ class JumpController:
         self.ref = reference.resample(self.dt_s)
         self._qpos_adr: np.ndarray | None = None
         self._dof_adr: np.ndarray | None = None
-        self._rear_legs = [(i, LegGeometry3D.from_params(params, leg)) for i, leg in enumerate(LEGS) if leg[0] == "R"]
+        self._all_legs = [(i, LegGeometry3D.from_params(params, leg)) for i, leg in enumerate(LEGS)]
+        self._rear_legs = [(i, geo) for i, geo in self._all_legs if geo.leg[0] == "R"]
         self._walk: WalkingController | None = None
         self._walk_model = None
         self._balancing = False
@@ -410,7 +411,7 @@ class JumpController:
                 if (g.handover_speed_m_s > 0 and t - self._balance_t0 >= g.handover_after_s
                         and math.hypot(*v[:3].tolist()) < g.handover_speed_m_s
                         and math.hypot(*v[3:].tolist()) < g.handover_rate_rad_s):
-                    self._start_hold(k, (t, g.stand_blend_s, q.copy(), self._q_stand.copy(),
+                    self._start_hold(k, (t, g.stand_blend_s, q.copy(), self._stand_over_feet(data, q),
                                          self._static_torques_now(data), self._ff_stand))
                     return tau
                 if (np.linalg.norm(v[:3]) < g.hold_speed_m_s and np.linalg.norm(v[3:]) < g.hold_rate_rad_s
@@ -427,6 +428,30 @@ class JumpController:
         pitch, rate = trunk_pitch(root_q, root_v)
         return self._eq18(k, data.qpos[self._qpos_adr], data.qvel[self._dof_adr], pitch, rate,
                           float(root_q[2]), float(root_v[2]))
+
+    def _stand_over_feet(self, data: mujoco.MjData, q: np.ndarray) -> np.ndarray:
+        """12 joint angles that put the trunk level, at the standing height, over the feet where
+        they are (its yaw kept): the standing pose's trunk relative to the centroid of its
+        feet, the feet not moved. Joint targets the planted feet agree with (the standing
+        pose's own angles would drag feet that landed at another spacing)."""
+        R = data.xmat[self._walk.idx.trunk_body].reshape(3, 3)
+        p0 = data.qpos[self._root_qpos:self._root_qpos + 3]
+        feet_b = np.array([foot_position(geo, q[3 * i:3 * i + 3]) for i, geo in self._all_legs])
+        feet_w = p0 + feet_b @ R.T
+        stand_b = np.array([foot_position(geo, self._q_stand[3 * i:3 * i + 3]) for i, geo in self._all_legs])
+        yaw = math.atan2(R[1, 0], R[0, 0])
+        c, s = math.cos(yaw), math.sin(yaw)
+        Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        centre = stand_b.mean(axis=0)  # stance centroid in the trunk frame (z: minus the height)
+        p_trunk = feet_w.mean(axis=0) - Rz @ centre
+        out = np.empty(12)
+        for i, geo in self._all_legs:
+            p_leg = Rz.T @ (feet_w[i] - p_trunk) - np.asarray(geo.abad_m)
+            try:
+                out[3 * i:3 * i + 3] = inverse_kinematics(geo, p_leg)
+            except ParameterError:  # a foot out of reach: that leg goes to its standing angles
+                out[3 * i:3 * i + 3] = self._q_stand[3 * i:3 * i + 3]
+        return out
 
     def _start_hold(self, k: int, hold: tuple) -> None:
         """From step k on: the joint hold ``(t0, blend duration, q from, q to, ff from, ff to)``;

@@ -100,9 +100,11 @@ class JumpGains:
             where they are (stand gains, the static torques of that pose as feed-forward).
         handover_speed_m_s [m/s], handover_rate_rad_s [rad/s], handover_after_s [s]: once the
             balance stand has caught the landing (at least ``handover_after_s`` after the
-            touchdown, trunk slower than both), the joints blend from where they are to the
-            standing pose over ``stand_blend_s`` (stand gains, feed-forward from the statics of
-            the pose to those of the standing pose) and hold it; the blend carries the trunk
+            touchdown, trunk slower than both), the joints blend from where they are to the pose
+            that stands the trunk level at the standing height over the feet where they landed
+            (inverse kinematics, the feet not moved) over ``stand_blend_s`` (stand gains,
+            feed-forward from the statics of the pose to those of the standing pose) and hold
+            it; the blend carries the trunk
             over the feet where the balance stand would creep there at 0.3 m/s, for a fraction
             of its cost per tick. 0 speed: no handover (the hold above only).
         friction_compensation: add the joints' dry friction and viscous damping (from the
