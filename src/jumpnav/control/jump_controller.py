@@ -375,11 +375,12 @@ class JumpController:
         """12 joint torques for the state in ``data`` at time ``t_s`` (default ``data.time``):
         eq. 18 with the rear-feet feedback, and in the "balance" mode, from the first foot
         contact after the middle of the flight (or the planned touchdown plus
-        ``touchdown_wait_s``), the walking controller's balance stand; once the trunk has
-        been slower than ``hold_speed_m_s`` / ``hold_rate_rad_s`` for HOLD_AFTER_S within
-        HOLD_POSITION_M of the stand's target, a joint
-        hold where it stands (stand gains, the static torques of that pose as feed-forward),
-        which costs a fraction of the MPC."""
+        ``touchdown_wait_s``), the walking controller's balance stand; once it has caught the
+        landing (JumpGains.handover_*), a joint blend to the stance over the landed feet and a
+        hold there (stand gains), which costs a fraction of the MPC. With the handover off: a
+        joint hold where the robot stands once the trunk has been slower than
+        ``hold_speed_m_s`` / ``hold_rate_rad_s`` for HOLD_AFTER_S within HOLD_POSITION_M of the
+        stand's target."""
         if self._qpos_adr is None or (self._walk is None and self.gains.landing_mode == "balance"):
             self.bind(data.model)
         t = data.time if t_s is None else t_s
@@ -395,7 +396,7 @@ class JumpController:
             if self._balancing:
                 self._last_k = k
                 q, qd = data.qpos[self._qpos_adr], data.qvel[self._dof_adr]
-                if self._hold is not None:  # joint hold (a blend to the standing pose, then still)
+                if self._hold is not None:  # joint hold (a blend to the stance over the landed feet, then still)
                     t_h, dur, q_a, q_b, ff_a, ff_b = self._hold
                     u = 1.0 if dur <= 0 else min((t - t_h) / dur, 1.0)
                     if u >= 1.0:
