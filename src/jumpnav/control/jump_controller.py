@@ -44,6 +44,7 @@ from jumpnav.control.jump_gains import JumpGains, PhaseGains
 from jumpnav.control.jump_reference import PHASE_NAMES, JumpReference
 from jumpnav.control.jump_statics import static_lumped_torques
 from jumpnav.control.leg_kinematics import LegGeometry3D, foot_position, inverse_kinematics
+from jumpnav.control.srb_model import rz
 from jumpnav.control.walking import WalkingController
 from jumpnav.errors import ModelError, ParameterError
 from jumpnav.robot.params import JOINTS, LEGS, RobotParams
@@ -223,11 +224,7 @@ class JumpController:
         self.touchdown_s = None
         self._build_timeline(q_stand)
         self._q_stand = q_stand.copy()
-        mean = [0.5 * (q_stand[3 * LEGS.index(f"{end}L") + j] + q_stand[3 * LEGS.index(f"{end}R") + j])
-                for end in "FR" for j in (1, 2)]
-        u, _ = static_lumped_torques(self.params, np.array([0.0, self.params.standing_height_m(), 0.0, *mean]),
-                                     self._planar)
-        self._ff_stand = planar_to_legs(u[None, :], scale=0.5)[0]
+        self._ff_stand = self._pose_statics(self.params.standing_height_m(), 0.0, q_stand)
 
     def _build_timeline(self, q_stand: np.ndarray) -> None:
         g, dt = self.gains, self.dt_s
@@ -440,9 +437,7 @@ class JumpController:
         feet_b = np.array([foot_position(geo, q[3 * i:3 * i + 3]) for i, geo in self._all_legs])
         feet_w = p0 + feet_b @ R.T
         stand_b = np.array([foot_position(geo, self._q_stand[3 * i:3 * i + 3]) for i, geo in self._all_legs])
-        yaw = math.atan2(R[1, 0], R[0, 0])
-        c, s = math.cos(yaw), math.sin(yaw)
-        Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        Rz = rz(math.atan2(R[1, 0], R[0, 0]))
         centre = stand_b.mean(axis=0)  # stance centroid in the trunk frame (z: minus the height)
         p_trunk = feet_w.mean(axis=0) - Rz @ centre
         out = np.empty(12)
@@ -469,11 +464,15 @@ class JumpController:
         landing: the balance stand's last torques may still push toward its target."""
         root_q = data.qpos[self._root_qpos:self._root_qpos + 7]
         pitch, _ = trunk_pitch(root_q, data.qvel[self._root_dof:self._root_dof + 6])
-        q = data.qpos[self._qpos_adr]
+        return self._pose_statics(float(root_q[2]), pitch, data.qpos[self._qpos_adr])
+
+    def _pose_statics(self, height_m: float, pitch: float, q: np.ndarray) -> np.ndarray:
+        """12 joint torques holding the trunk at ``height_m`` and ``pitch`` on the 12 joint angles
+        ``q`` with vertical ground forces: the planar statics of the mean left/right leg angles."""
         names = [f"{leg}_{j}" for leg in LEGS for j in JOINTS]
         mean = [0.5 * (q[names.index(f"{end}L_{j}")] + q[names.index(f"{end}R_{j}")])
                 for end in "FR" for j in ("hip", "knee")]
-        u, _ = static_lumped_torques(self.params, np.array([root_q[0], root_q[2], pitch, *mean]), self._planar)
+        u, _ = static_lumped_torques(self.params, np.array([0.0, height_m, pitch, *mean]), self._planar)
         return planar_to_legs(u[None, :], scale=0.5)[0]
 
     def feet_on_ground(self, data: mujoco.MjData) -> bool:
