@@ -206,3 +206,46 @@ def test_gain_and_landing_settings_are_checked():
         JumpGains(touchdown_after=1.2)
     with pytest.raises(ParameterError, match="height_kd"):
         JumpGains(height_kd=-1.0)
+
+
+def test_abad_feedforward_is_minus_jacobian_transpose_of_the_planned_force(params):
+    """JumpGains.abad_feedforward: in the take-off each abad gets -J^T f of its foot's half of
+    the planned lumped force (world x, z, no sideways part), J from MuJoCo's own foot site at
+    the planned pose; nothing elsewhere, and nothing with the option off."""
+    import mujoco
+
+    from jumpnav.robot.mjcf import build_scene_model, home_qpos
+
+    a = standing_arrays(params)
+    n = len(a["t"])
+    a["q"][:, 2] = np.linspace(0.0, 0.4, n)  # the trunk pitches nose down
+    a["q"][:, 3] += np.linspace(0.0, -0.3, n)
+    a["grf"][:, 0] = np.linspace(-20.0, 10.0, n)  # front x
+    a["grf"][:, 2] = np.linspace(15.0, -5.0, n)  # back x
+    ref = validate_arrays(a, params)
+    on = JumpController(params, ref, JumpGains(abad_feedforward=True))
+    off = JumpController(params, ref, JumpGains())
+    r = on.ref
+    model = build_scene_model(params)
+    data = mujoco.MjData(model)
+    abad = [NAMES.index(f"{leg}_abad") for leg in ("FL", "FR", "RL", "RR")]
+    for phase in (1, 2):
+        k = int(np.flatnonzero(r.phase == phase)[len(np.flatnonzero(r.phase == phase)) // 2])
+        extra = on._jump_ff[k] - off._jump_ff[k]
+        assert np.all(np.delete(extra, abad) == 0)
+        qpos = home_qpos(params)
+        p = r.q[k, 2]
+        qpos[3:7] = [np.cos(p / 2), 0.0, np.sin(p / 2), 0.0]
+        qpos[7:] = planar_to_legs(r.q[k:k + 1, 3:])[0]
+        data.qpos[:] = qpos
+        mujoco.mj_forward(model, data)
+        for leg in ("FL", "FR", "RL", "RR"):
+            c = 0 if leg[0] == "F" else 2
+            f = np.array([0.5 * r.grf_n[k, c], 0.0, 0.5 * r.grf_n[k, c + 1]])
+            jac = np.zeros((3, model.nv))
+            mujoco.mj_jacSite(model, data, jac, None, model.site(f"{leg}_foot_site").id)
+            want = -jac[:, model.jnt_dofadr[model.joint(f"{leg}_abad").id]] @ f
+            assert extra[NAMES.index(f"{leg}_abad")] == pytest.approx(want, abs=1e-9), (phase, leg)
+        assert abs(extra[abad[0]]) > 0.5 and extra[abad[0]] == pytest.approx(-extra[abad[1]])
+    k3 = int(np.flatnonzero(r.phase == 3)[0])
+    assert np.all(on._jump_ff[k3:] == off._jump_ff[k3:])

@@ -43,7 +43,7 @@ import numpy as np
 from jumpnav.control.jump_gains import JumpGains, PhaseGains
 from jumpnav.control.jump_reference import PHASE_NAMES, JumpReference
 from jumpnav.control.jump_statics import static_lumped_torques
-from jumpnav.control.leg_kinematics import LegGeometry3D, foot_position, inverse_kinematics
+from jumpnav.control.leg_kinematics import LegGeometry3D, foot_jacobian, foot_position, inverse_kinematics
 from jumpnav.control.srb_model import rz
 from jumpnav.control.walking import WalkingController
 from jumpnav.errors import ModelError, ParameterError
@@ -157,6 +157,8 @@ class JumpController:
             a = self.params.actuator
             qd_des = planar_to_legs(r.qd[:, 3:])
             ff += a.joint_dry_friction_nm * np.tanh(qd_des / 0.2) + a.joint_damping_nms_per_rad * qd_des
+        if g.abad_feedforward:
+            ff += self._abad_feedforward()
         kp = np.zeros((n, 12))
         kd = np.zeros((n, 12))
         t_land = r.landing_start_s
@@ -179,6 +181,21 @@ class JumpController:
         # trunk torque +M (nose down) is a back-hip torque -M, shared by the two back legs
         self._pitch_w = np.array([0.0 if (leg[0] == "F" or j != "hip") else -0.5
                                   for leg in LEGS for j in JOINTS])
+
+    def _abad_feedforward(self) -> np.ndarray:
+        """(N, 12) abad torques of JumpGains.abad_feedforward: -J^T f (abad column) of each
+        stance foot's half of its lumped planned force, turned into the trunk's axes by the
+        planned pitch, at the planned hip and knee angles (abad 0); zero off the take-off."""
+        r = self.ref
+        out = np.zeros((len(r.t_s), 12))
+        for k in np.flatnonzero(r.phase <= 2):
+            cp, sp = math.cos(r.q[k, 2]), math.sin(r.q[k, 2])
+            for i, geo in self._all_legs:
+                c = 0 if geo.leg[0] == "F" else 2  # columns of grf_n; q[3 + c], q[4 + c]: hip, knee
+                fx_w, fz_w = 0.5 * r.grf_n[k, c], 0.5 * r.grf_n[k, c + 1]
+                f = np.array([fx_w * cp - fz_w * sp, 0.0, fx_w * sp + fz_w * cp])
+                out[k, 3 * i] = -float(foot_jacobian(geo, (0.0, r.q[k, 3 + c], r.q[k, 4 + c]))[:, 0] @ f)
+        return out
 
     # ---- starting ----------------------------------------------------------------
     def bind(self, model: mujoco.MjModel) -> None:

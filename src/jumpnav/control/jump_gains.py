@@ -111,6 +111,12 @@ class JumpGains:
             robot parameters) along the desired joint speed to the feed-forward torque of the
             jump; the planar plan has no joint friction, and in the flight and the swing of the
             lifted legs its torques are as small as that friction (0.2 N m per joint).
+        abad_feedforward: in the take-off phases, add to each stance leg's abad joint the torque
+            that carries its share of the plan's contact force with no sideways part
+            (tau = -J^T f at the planned joint angles, abad column). The planar plan has no abad
+            torque; held by its PD alone, a loaded abad gives way (0.04-0.07 rad) and the feet
+            of a pair push each other apart (|fy| 0.15-0.2 of fz), friction that MuJoCo's
+            pyramidal cone takes from the forward push (|fx| + |fy| <= mu fz).
     """
 
     all_feet: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
@@ -133,6 +139,7 @@ class JumpGains:
     landing_mode: str = "balance"
     landing_s: float = 0.4
     friction_compensation: bool = True
+    abad_feedforward: bool = False
     touchdown_after: float = 0.5
     touchdown_wait_s: float = 0.06
     hold_speed_m_s: float = 0.05

@@ -98,7 +98,7 @@ class JumpReference:
         return {PHASE_NAMES[p]: starts[p] - starts[p - 1] for p in (1, 2, 3, 4)}
 
     def resample(self, dt_s: float) -> "ResampledReference":
-        """Linear interpolation of q, qd and tau on a uniform grid of step ``dt_s`` [s]."""
+        """Linear interpolation of q, qd, tau and the contact forces on a uniform grid of step ``dt_s`` [s]."""
         if not (np.isfinite(dt_s) and dt_s > 0):
             raise ParameterError(f"resampling step must be a positive time in s, got {dt_s!r}")
         t = self.t_s - self.t_s[0]
@@ -113,6 +113,7 @@ class JumpReference:
             q=interp(self.q),
             qd=interp(self.qd),
             tau_nm=interp(self.tau_nm),
+            grf_n=interp(self.grf_n),
             phase=self.phase[k].astype(int),
             landing_start_s=self.phase_start_s(4),
             flight_start_s=self.phase_start_s(3),
@@ -128,6 +129,7 @@ class ResampledReference:
     q: np.ndarray
     qd: np.ndarray
     tau_nm: np.ndarray
+    grf_n: np.ndarray
     phase: np.ndarray
     landing_start_s: float
     flight_start_s: float

@@ -105,6 +105,11 @@ def ballistic_guess(prob: JumpProblem, window: Window) -> np.ndarray:
         x[f"qdd[{i}]"] = qdd
         x[f"grf[{i}]"] = grf
         x[f"tau[{i}]"] = tau
+        if f"constrained_grf[{i}]" in lay.blocks:  # JumpOptions.constrained_friction
+            rows = [r for fi, foot in enumerate(FEET) if ph.in_contact(foot) for r in (2 * fi, 2 * fi + 1)]
+            # samples: node j, then the midpoint of interval j
+            x[f"constrained_qdd[{i}]"] = np.repeat(qdd[:, :-1], 2, axis=1)
+            x[f"constrained_grf[{i}]"] = np.repeat(grf[rows, :-1], 2, axis=1)
         if f"part_lambda[{i}]" in lay.blocks:
             x.update(part_dual_guess(prob, window, q, i))
         elif i in (2, 3):

@@ -99,9 +99,20 @@ class JumpOptions:
         stance_force_min_n: in the take-off phases (1, 2) each contact foot's normal force is
             at least this [N] at every node but the last two of its phase (before its lift-off
             it may unload); 0 disables it.
+        constrained_friction: in the take-off phases the friction cone also holds for the
+            contact-constrained forces (those the dynamics give for the plan's state and torques
+            with the contact feet held, as in the check's re-integration and in MuJoCo) at
+            every node and interval midpoint. Without it the cone holds for the nodes' force
+            variables only, which the pinned-contact collocation leaves up to ~10 N off the
+            constrained forces; a plan on the cone then needs up to twice its friction
+            (measured on the paper's case: 0.72 at the front feet for 0.35).
         min_knee_height_m: in the take-off phases (1, 2) both knees stay this high above the
             floor [m] (at least link_radius_m; in MuJoCo a slipping rear foot brings a low knee
             and thigh onto the floor); 0 = link_radius_m.
+        landing_knee_height_m: in the landing phase (4) both knees stay this high above the
+            floor [m]; 0 = the link radius only. A plan free to land on deeply folded front
+            legs (knees 4 cm above the floor) puts MuJoCo's front thighs on the floor once the
+            balance stand takes the landing's load.
         delta_max_m: upper bound of the phase-2 contact relaxation delta [m].
         link_radius_m: half the thickness of a leg link (thigh, shank) [m]; the bounding box of
             the link end points is kept d_min + link_radius_m from a bar.
@@ -140,7 +151,9 @@ class JumpOptions:
     geometry: str = "box"
     swing_clearance_m: float = 0.0
     stance_force_min_n: float = 0.0
+    constrained_friction: bool = False
     min_knee_height_m: float = 0.0
+    landing_knee_height_m: float = 0.0
     delta_max_m: float = 0.0005
     link_radius_m: float = 0.02
     obca_norm: str = "signed"
@@ -167,7 +180,7 @@ class JumpOptions:
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(f"{k} must be a finite number > 0, got {v!r}")
         for k in ("grf_z_min_n", "clearance_m", "delta_max_m", "d_min_feet_m", "min_trunk_height_m",
-                  "swing_clearance_m", "stance_force_min_n", "min_knee_height_m"):
+                  "swing_clearance_m", "stance_force_min_n", "min_knee_height_m", "landing_knee_height_m"):
             v = getattr(self, k)
             if not (math.isfinite(v) and v >= 0):
                 raise ParameterError(f"{k} must be a finite number >= 0, got {v!r}")
@@ -176,7 +189,7 @@ class JumpOptions:
         if not (self.pitch_touchdown_max_rad > 0 and not math.isnan(self.pitch_touchdown_max_rad)):
             raise ParameterError(f"pitch_touchdown_max_rad must be > 0 (inf disables it), got "
                                  f"{self.pitch_touchdown_max_rad!r}")
-        for k in ("land_at_rest", "rolling_foot", "continuation"):
+        for k in ("land_at_rest", "rolling_foot", "continuation", "constrained_friction"):
             if not isinstance(getattr(self, k), bool):
                 raise ParameterError(f"{k} must be True or False, got {getattr(self, k)!r}")
         if self.grf_z_min_n >= self.grf_z_max_n:
@@ -206,7 +219,8 @@ class JumpOptions:
                 self.obca_norm, self.contact_model, self.touchdown, self.impulse_max_ns, self.box_center, self.weights,
                 self.d_min_feet_m, self.torque_margin, self.pitch_touchdown_max_rad, self.land_at_rest,
                 self.min_trunk_height_m, self.rolling_foot, self.geometry,
-                self.swing_clearance_m, self.stance_force_min_n, self.min_knee_height_m)
+                self.swing_clearance_m, self.stance_force_min_n, self.min_knee_height_m, self.constrained_friction,
+                self.landing_knee_height_m)
 
     def updated(self, **changes) -> "JumpOptions":
         return replace(self, **changes)

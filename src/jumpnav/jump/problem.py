@@ -302,6 +302,8 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
             defect_q = defect_q - ca.horzcat(*cols)
         C.add("collocation_q", defect_q)
         C.add("collocation_qd", qd[:, 1:] - qd[:, :-1] - dt / 2 * (qdd[:, 1:] + qdd[:, :-1]))
+        if opt.constrained_friction and ph.takeoff:
+            _add_constrained_friction(L, C, model, ph, i, n, dt, q, qd, qdd, tau, mu, roll)
         if prev is not None:
             if i == 4 and opt.touchdown == "impact":
                 # inelastic impact map: D (qd+ - qd-) = J^T Lambda, J qd+ = 0 (touchdown_velocity)
@@ -348,7 +350,8 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
                 elif not (i == 3 and j in (0, n)) and not (i == 2 and j == 0):
                     # swing_clearance_m: a free foot leaves the floor at once (no scuffing)
                     C.add("floor_clearance", feet[1, fi] - radius, opt.swing_clearance_m, np.inf)
-            knee_min = max(opt.link_radius_m, opt.min_knee_height_m if ph.takeoff else 0.0)
+            knee_min = max(opt.link_radius_m, opt.min_knee_height_m if ph.takeoff else
+                           opt.landing_knee_height_m if i == 4 else 0.0)
             C.add("floor_clearance", ca.vertcat(pts[1, 1], pts[1, 4]) - knee_min, 0.0, np.inf)
             if opt.min_trunk_height_m > 0:  # no crouch that brings the trunk near the floor
                 Rj = _rot_sx(qj[2])
@@ -447,6 +450,41 @@ def _add_part_distance(L, C, model, q, i, nn, hull, rects, d_bars, link_radius_m
                 d = d_bars[k] - (link_radius_m if name == "trunk" else 0.0)
                 C.add("part_distance", ca.vertcat(*[ca.dot(G @ v - b, lk) for v in verts[name]]), d, np.inf)
                 C.add("part_dual_norm", ca.sumsqr(G.T @ lk), 0.0, 1.0)
+
+
+def _add_constrained_friction(L, C, model, ph, i, n, dt, q, qd, qdd, tau, mu, roll):
+    """JumpOptions.constrained_friction: the contact-constrained dynamics at every node but the
+    last and at every interval midpoint of a take-off phase, and the friction cone on its forces.
+
+    At a node the state and torques are the node's; at a midpoint the state is the trapezoidal
+    rule's (q cubic, Hermite with the nodes' qd; qd quadratic, qdd linear), the torques
+    halfway. Variables qdd (7) and the contact feet's forces (2 each) per sample satisfy
+    D qdd + C qd + G = B u + J^T T and J qdd + Jdot qd = 0, the constrained dynamics of the
+    check's re-integration, so T is the force the feet must give for the plan's torques. The
+    nodes' own forces need not be it: with contact positions pinned (Posa et al.) the node
+    accelerations are free of the contact constraint, and the forces differ by up to ~10 N."""
+    nc = 2 * len(ph.contacts)
+    qdd_c = L.add(f"constrained_qdd[{i}]", NQ, 2 * n, -1e3, 1e3)
+    grf_c = L.add(f"constrained_grf[{i}]", nc, 2 * n, -1e3, 1e3)
+    for j in range(n):
+        samples = ((q[:, j], qd[:, j], tau[:, j]),
+                   ((q[:, j] + q[:, j + 1]) / 2 + dt / 8 * (qd[:, j] - qd[:, j + 1]),
+                    (qd[:, j] + qd[:, j + 1]) / 2 + dt / 8 * (qdd[:, j] - qdd[:, j + 1]),
+                    (tau[:, j] + tau[:, j + 1]) / 2))
+        for s, (qs, qds, us) in enumerate(samples):
+            c = 2 * j + s
+            rhs = model.B @ us
+            acc = []
+            for k, foot in enumerate(ph.contacts):
+                J = contact_jacobian(model, foot, qs, roll)
+                rhs = rhs + J.T @ grf_c[2 * k:2 * k + 2, c]
+                jdqd = (model.Jdot_qd_front if foot == "front" else model.Jdot_qd_back)(qs, qds)
+                acc.append(J @ qdd_c[:, c] + jdqd)
+            C.add("constrained_dynamics", model.D(qs) @ qdd_c[:, c] + model.bias(qs, qds) - rhs)
+            C.add("constrained_contact", ca.vertcat(*acc))
+            for k in range(len(ph.contacts)):
+                tx, tz = grf_c[2 * k, c], grf_c[2 * k + 1, c]
+                C.add("constrained_friction", ca.vertcat(tx - mu * tz, -tx - mu * tz, -tz), -np.inf, 0.0)
 
 
 def _add_bounding_box_and_obca(L, C, cost, model, q, i, nn, hull, rects, d_bars, opt):

@@ -9,7 +9,10 @@
    impact map. Each phase is also integrated open loop from its first node (reported only:
    a floating base drifts open loop). Integrating a loaded light leg with *given* forces is
    ill-conditioned (a small force error is a large joint acceleration), hence the constrained
-   form: the forces are checked, not imposed.
+   form: the forces are checked, not imposed. In the take-off phases the constrained forces
+   are also sampled inside every interval; ``friction_needed``, their largest |Tx| / Tz, is
+   reported, not judged (the NLP imposes the cone at its nodes only, unless
+   ``JumpOptions.constrained_friction``).
 2. Geometry: the exact minimum distance, with shapely, between the bars and the robot drawn as
    its trunk and payload boxes, its links as segments buffered by their thickness and its feet
    as discs, at every 1 ms sample of the trajectory (linear interpolation of q).
@@ -89,6 +92,7 @@ class VerificationReport:
     max_speed_ratio: float = 0.0
     max_angle_violation_rad: float = 0.0
     max_friction_ratio: float = 0.0
+    friction_needed: float = 0.0
     max_contact_foot_error_m: float = 0.0
     max_contact_foot_error_samples_m: float = 0.0
     min_free_foot_height_m: float = float("inf")
@@ -168,13 +172,18 @@ def check_dynamics(model: PlanarModel, phases: list[PhaseNodes], rolling: bool =
     impact map and compared with the first landing node's velocity.
     """
     out = {"max_error_q": 0.0, "max_error_qd": 0.0, "max_error_grf_n": 0.0, "open_loop_drift_q": [],
-           "impact_error_qd": 0.0}
+           "impact_error_qd": 0.0, "friction_needed": 0.0}
     for k, ph in enumerate(phases):
         contacts = PHASES[ph.number - 1].contacts
+        takeoff = PHASES[ph.number - 1].takeoff
         for j in range(len(ph.t) - 1):
             y0 = np.concatenate([ph.q[:, j], ph.qd[:, j]])
             f = _rhs(model, ph.t[j], ph.t[j + 1], ph.tau[:, j], ph.tau[:, j + 1], contacts, rolling)
-            y1 = solve_ivp(f, (ph.t[j], ph.t[j + 1]), y0, rtol=1e-8, atol=1e-10).y[:, -1]
+            sol = solve_ivp(f, (ph.t[j], ph.t[j + 1]), y0, rtol=1e-8, atol=1e-10, dense_output=takeoff)
+            y1 = sol.y[:, -1]
+            if takeoff:
+                out["friction_needed"] = max(out["friction_needed"], _friction_needed(
+                    model, sol, ph.t[j], ph.t[j + 1], ph.tau[:, j], ph.tau[:, j + 1], contacts, rolling))
             out["max_error_q"] = max(out["max_error_q"], float(np.abs(y1[:7] - ph.q[:, j + 1]).max()))
             out["max_error_qd"] = max(out["max_error_qd"], float(np.abs(y1[7:] - ph.qd[:, j + 1]).max()))
         for j in range(len(ph.t)):
@@ -189,6 +198,26 @@ def check_dynamics(model: PlanarModel, phases: list[PhaseNodes], rolling: bool =
             out["impact_error_qd"] = float(np.abs(impact_map(model, ph.q[:, 0], phases[k - 1].qd[:, -1], rolling)
                                                   - ph.qd[:, 0]).max())
     return out
+
+
+FRICTION_SAMPLES = (0.0, 0.25, 0.5, 0.75)
+"""Where in each take-off interval (fraction) the re-integrated contact forces are sampled."""
+FRICTION_MIN_FZ_N = 10.0
+"""A foot's |Tx| / Tz counts where it carries at least this (its force falls to 0 at lift-off)."""
+
+
+def _friction_needed(model, sol, t0, t1, u0, u1, contacts, rolling) -> float:
+    """Largest |Tx| / Tz of the contact-constrained forces along one re-integrated interval:
+    the friction coefficient the plan's torques need there (the cone is imposed at the nodes
+    only, unless JumpOptions.constrained_friction)."""
+    worst = 0.0
+    for s in FRICTION_SAMPLES:
+        y = sol.sol(t0 + s * (t1 - t0))
+        _qdd, grf = constrained_dynamics(model, y[:7], y[7:], u0 + s * (u1 - u0), contacts, rolling)
+        for fi, foot in enumerate(FEET):
+            if foot in contacts and grf[2 * fi + 1] >= FRICTION_MIN_FZ_N:
+                worst = max(worst, abs(float(grf[2 * fi])) / float(grf[2 * fi + 1]))
+    return worst
 
 
 def impact_map(model: PlanarModel, q: np.ndarray, qd_minus: np.ndarray, rolling: bool = False) -> np.ndarray:
@@ -306,6 +335,7 @@ def verify_jump(params: RobotParams, options: JumpOptions, traj: Trajectory,
         rep.dynamics_max_error_grf_n = dyn["max_error_grf_n"]
         rep.dynamics_open_loop_drift_q = dyn["open_loop_drift_q"]
         rep.impact_error_qd = dyn["impact_error_qd"]
+        rep.friction_needed = dyn["friction_needed"]
         if rep.dynamics_max_error_q > DYNAMICS_TOL_Q:
             rep.failures.append(f"dynamics: re-integrated q differs by {rep.dynamics_max_error_q:.3g} "
                                 f"(> {DYNAMICS_TOL_Q}) at an interval end")
