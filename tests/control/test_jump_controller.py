@@ -224,7 +224,7 @@ def test_abad_feedforward_is_minus_jacobian_transpose_of_the_planned_force(param
     a["grf"][:, 2] = np.linspace(15.0, -5.0, n)  # back x
     ref = validate_arrays(a, params)
     on = JumpController(params, ref, JumpGains(abad_feedforward=True))
-    off = JumpController(params, ref, JumpGains())
+    off = JumpController(params, ref, JumpGains(abad_feedforward=False))
     r = on.ref
     model = build_scene_model(params)
     data = mujoco.MjData(model)

@@ -116,7 +116,9 @@ class JumpGains:
             (tau = -J^T f at the planned joint angles, abad column). The planar plan has no abad
             torque; held by its PD alone, a loaded abad gives way (0.04-0.07 rad) and the feet
             of a pair push each other apart (|fy| 0.15-0.2 of fz), friction that MuJoCo's
-            pyramidal cone takes from the forward push (|fx| + |fy| <= mu fz).
+            pyramidal cone takes from the forward push (|fx| + |fy| <= mu fz). Measured with
+            the transfer plan (100 trials): 79 % / 75 % (seeds 0 / 1) against 76 % without
+            (seed 0); the rear feet's |fy|/fz (95th percentile, friction 0.8) 0.15 -> 0.12.
     """
 
     all_feet: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
@@ -139,7 +141,7 @@ class JumpGains:
     landing_mode: str = "balance"
     landing_s: float = 0.4
     friction_compensation: bool = True
-    abad_feedforward: bool = False
+    abad_feedforward: bool = True
     touchdown_after: float = 0.5
     touchdown_wait_s: float = 0.06
     hold_speed_m_s: float = 0.05
@@ -185,4 +187,4 @@ def paper_gains() -> JumpGains:
                      flight=PhaseGains(10.0, 1.0, 10.0, 1.0), landing_start=PhaseGains(20.0, 1.5, 20.0, 1.5),
                      landing_end=PhaseGains(25.0, 2.0, 25.0, 2.0), landing_ff_scale=0.5, pitch_kp=0.0,
                      pitch_kd=0.0, height_kp=0.0, height_kd=0.0, landing_mode="plan",
-                     friction_compensation=False)
+                     friction_compensation=False, abad_feedforward=False)

@@ -226,27 +226,31 @@ class JumpOptions:
         return replace(self, **changes)
 
 
-TRANSFER_DEFAULTS = {"torque_margin": 0.12, "pitch_touchdown_max_rad": 0.17, "min_trunk_height_m": 0.10,
-                     "geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.02, "clearance_m": 0.05,
+TRANSFER_DEFAULTS = {"torque_margin": 0.14, "pitch_touchdown_max_rad": 0.17, "min_trunk_height_m": 0.10,
+                     "geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.01, "clearance_m": 0.05,
                      "d_min_feet_m": 0.08, "stance_force_min_n": 30.0, "rolling_foot": True,
-                     "intervals": (12, 15, 14, 12), "continuation": True}
+                     "constrained_friction": True, "landing_knee_height_m": 0.12,
+                     "intervals": (12, 15, 20, 12), "continuation": True}
 """The transfer options measured best in MuJoCo on the paper's case with the controller of
-:mod:`jumpnav.control.jump_controller` (balance landing; docs/jump_control.md): torque margin,
-pitch at touchdown, trunk height, every robot part 5 cm from each bar (8 cm from the sill),
-take-off friction 0.35, free feet off the floor at once, every contact foot loaded with at
-least 30 N (lumped) until its lift-off, the rolling foot. Robustness of the paper's case, 100
-trials (docs/jump_optimization.md, "Session 3"): 74 % (seed 0), 67 % (seed 1), 72 % (seed 2)
-against 70 %, 61 %, 61 % with a 10 N minimum; 95 % of the 190 trials with friction >= 0.6 (83 %
-with 10 N). Every trial with friction < 0.5 fails with either. The intervals are chosen so the
-plan passes the independent check ((12, 14, 14, 12) missed it by 0.0011 rad; (12, 16, 14, 12)
-passes but its robustness is 53 %, seed 0)."""
+:mod:`jumpnav.control.jump_controller` (balance landing, abad feed-forward; docs/jump_control.md):
+torque margin, pitch at touchdown, trunk height, every robot part 5 cm from each bar (8 cm from
+the sill), take-off friction 0.35 for the contact-constrained forces at every node and interval
+midpoint (not only for the nodes' force variables), free feet 1 cm off the floor at once, every
+contact foot loaded with at least 30 N (lumped) until its lift-off, knees 12 cm above the floor
+in the landing, the rolling foot, 20 flight intervals. Robustness of the paper's case, 100 trials
+(docs/jump_optimization.md, "Session 4"): 79 % (seed 0), 75 % (seed 1) against 75 %, 67 % for the
+session-3 set with the same controller; all 122 trials with friction >= 0.6 succeed (116 of 122
+before); 1 of the 39 with friction < 0.5. Cold solve ~60-90 s on this 2-core machine (20-25 s
+before: the constrained forces add ~400 variables)."""
 
 
 LOW_FRICTION_CHANGES = {"geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.01, "clearance_m": 0.05,
                         "d_min_feet_m": 0.07, "stance_force_min_n": 10.0, "rolling_foot": True,
                         "min_knee_height_m": 0.10, "intervals": (12, 14, 14, 12), "continuation": True,
                         "duration_bounds_s": ((0.10, 0.40), (0.08, 0.30), (0.10, 0.80), (0.30, 0.45)),
-                        "weights": CostWeights(grf_smoothness=1e-3, tau_smoothness=1e-2)}
+                        "weights": CostWeights(grf_smoothness=1e-3, tau_smoothness=1e-2),
+                        # the session-3 values that TRANSFER_DEFAULTS changed since
+                        "torque_margin": 0.12, "constrained_friction": False, "landing_knee_height_m": 0.0}
 """Changes to :data:`TRANSFER_DEFAULTS` for a take-off that uses at most 0.35 of friction
 (the paper's case plans 0.5). With the one bounding box of the paper (``geometry="box"``) no
 take-off below ~0.42 converges: the box, which holds the feet, must be above the sill for the
