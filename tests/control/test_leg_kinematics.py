@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from jumpnav.control.leg_kinematics import all_legs, foot_jacobian, foot_position, inverse_kinematics
+from jumpnav.robot.leg import all_legs, foot_jacobian, foot_position, inverse_kinematics
 from jumpnav.errors import ParameterError
 from jumpnav.robot.mjcf import build_scene_model
 from jumpnav.robot.params import LEGS, load_params
@@ -76,7 +76,7 @@ def test_inverse_kinematics_out_of_reach(setup):
 
 
 def test_vectorized_kinematics_matches_single_leg(setup):
-    from jumpnav.control.leg_kinematics import FourLegs
+    from jumpnav.robot.leg import FourLegs
     params, _, _ = setup
     legs = all_legs(params)
     four = FourLegs(params)

@@ -36,7 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_navigate)
 
 
-JUMP_CODE = ("jump/*.py", "control/jump_*.py", "sim/jump_sim.py", "sim/jump_scene.py", "behavior/jump_backends.py")
+JUMP_CODE = ("robot/*.py", "robot/data/*.toml", "jump/*.py", "control/*.py", "sim/*.py", "behavior/jump_backends.py")
 """Source files whose change invalidates cached jumps (optimizer, controller, verifier)."""
 
 

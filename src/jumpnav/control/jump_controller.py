@@ -43,13 +43,14 @@ import numpy as np
 from jumpnav.control.jump_gains import JumpGains, PhaseGains
 from jumpnav.control.jump_reference import PHASE_NAMES, JumpReference
 from jumpnav.control.jump_statics import static_lumped_torques
-from jumpnav.control.leg_kinematics import LegGeometry3D, foot_jacobian, foot_position, inverse_kinematics
+from jumpnav.robot.leg import (TRUNK_PITCH_TORQUE_PER_HIP_TORQUE, LegGeometry3D, foot_jacobian, foot_position,
+                              inverse_kinematics, sagittal_jacobian)
 from jumpnav.control.srb_model import rz
 from jumpnav.control.walking import WalkingController
-from jumpnav.errors import ModelError, ParameterError
+from jumpnav.errors import ParameterError
 from jumpnav.robot.params import JOINTS, LEGS, RobotParams
 from jumpnav.robot.planar import PlanarModel
-from jumpnav.sim.indexing import as_slice
+from jumpnav.sim.indexing import JUMPNAV_NAMING, RobotIndex, RobotNaming, as_slice
 
 CONTROL_DT_S = 0.001
 """Control period [s] (1 kHz, the paper's rate)."""
@@ -113,7 +114,7 @@ class JumpController:
     """
 
     def __init__(self, params: RobotParams, reference: JumpReference, gains: JumpGains | None = None,
-                 dt_s: float = CONTROL_DT_S):
+                 dt_s: float = CONTROL_DT_S, naming: RobotNaming = JUMPNAV_NAMING):
         if not isinstance(reference, JumpReference):
             raise ParameterError(f"reference must be a JumpReference (see load_reference), got "
                                  f"{type(reference).__name__}")
@@ -121,6 +122,8 @@ class JumpController:
         self.reference = reference
         self.gains = gains if gains is not None else JumpGains()
         self.dt_s = float(dt_s)
+        self.naming = naming
+        """The names of the driven model's joints, trunk and feet (jumpnav's by default)."""
         self.ref = reference.resample(self.dt_s)
         self._qpos_adr: np.ndarray | None = None
         self._dof_adr: np.ndarray | None = None
@@ -180,9 +183,9 @@ class JumpController:
         self._jump_pitch_rate = r.qd[:, 2].copy()
         self._jump_height = r.q[:, 1].copy()
         self._jump_height_rate = r.qd[:, 1].copy()
-        # trunk torque +M (nose down) is a back-hip torque -M, shared by the two back legs
-        self._pitch_w = np.array([0.0 if (leg[0] == "F" or j != "hip") else -0.5
-                                  for leg in LEGS for j in JOINTS])
+        # trunk torque +M (nose down) from the two back hips, each half
+        w = 0.5 / TRUNK_PITCH_TORQUE_PER_HIP_TORQUE
+        self._pitch_w = np.array([0.0 if (leg[0] == "F" or j != "hip") else w for leg in LEGS for j in JOINTS])
 
     def _abad_feedforward(self) -> np.ndarray:
         """(N, 12) abad torques of JumpGains.abad_feedforward: -J^T f (abad column) of each
@@ -201,23 +204,16 @@ class JumpController:
 
     # ---- starting ----------------------------------------------------------------
     def bind(self, model: mujoco.MjModel) -> None:
-        """Resolve the 12 joints of ``model`` by name (called by :meth:`start`)."""
-        try:
-            jids = [model.joint(f"{leg}_{j}").id for leg in LEGS for j in JOINTS]
-        except KeyError as e:
-            raise ModelError(f"model has no Mini Cheetah joint {e}") from None
-        self._qpos_adr = as_slice([model.jnt_qposadr[j] for j in jids])
-        self._dof_adr = as_slice([model.jnt_dofadr[j] for j in jids])
-        root = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
-        if not root:
-            raise ModelError("model has no free joint (the trunk must float)")
-        self._root_qpos = int(model.jnt_qposadr[root[0]])
-        self._root_dof = int(model.jnt_dofadr[root[0]])
-        trunk = int(model.jnt_bodyid[root[0]])
-        self._foot_geoms = np.array([model.geom(f"{leg}_foot").id for leg in LEGS])
-        self._robot_geom = model.body_rootid[model.geom_bodyid] == model.body_rootid[trunk]
+        """Resolve the 12 joints, the trunk and the feet of ``model`` by name (:attr:`naming`)."""
+        idx = RobotIndex.from_model(model, self.naming)
+        self._qpos_adr = as_slice(idx.qpos_adr)
+        self._dof_adr = as_slice(idx.dof_adr)
+        self._root_qpos = idx.root_qpos_adr
+        self._root_dof = idx.root_dof_adr
+        self._foot_geoms = idx.foot_geoms
+        self._robot_geom = model.body_rootid[model.geom_bodyid] == model.body_rootid[idx.trunk_body]
         if self.gains.landing_mode == "balance" and (self._walk is None or self._walk_model is not model):
-            self._walk = WalkingController(self.params, model)
+            self._walk = WalkingController(self.params, model, naming=self.naming)
             self._walk_model = model
 
     def start(self, t0_s: float, data: mujoco.MjData | None = None, q_stand: np.ndarray | None = None) -> None:
@@ -377,17 +373,13 @@ class JumpController:
     def _rear_feet_torques(self, q: np.ndarray, pitch: float, fz_n: float) -> np.ndarray:
         """Joint torques that make the two rear feet push the trunk up with ``fz_n`` in total
         (world vertical), each foot half: tau = -J^T f with the legs' foot Jacobians in the
-        trunk frame (:func:`jumpnav.control.leg_kinematics.foot_jacobian`)."""
+        trunk frame (:func:`jumpnav.robot.leg.sagittal_jacobian`, abad at 0)."""
         fx, fz = -0.5 * fz_n * math.sin(pitch), 0.5 * fz_n * math.cos(pitch)  # world (0, 0, f), pitch about +y
         tau = np.zeros(12)
         for i, geo in self._rear_legs:
-            # the x and z rows of foot_jacobian at abad 0 (hip and knee columns), in floats: this
-            # runs every tick of the push-off
-            q1, q2 = float(q[3 * i + 1]), float(q[3 * i + 2])
-            l1, l2 = geo.hip_link_m, geo.knee_link_m
-            c1, c12, s1, s12 = math.cos(q1), math.cos(q1 + q2), math.sin(q1), math.sin(q1 + q2)
-            tau[3 * i + 1] = (l1 * c1 + l2 * c12) * fx - (l1 * s1 + l2 * s12) * fz
-            tau[3 * i + 2] = l2 * c12 * fx - l2 * s12 * fz
+            (x1, x2), (z1, z2) = sagittal_jacobian(geo.hip_link_m, geo.knee_link_m, float(q[3 * i + 1]), float(q[3 * i + 2]))
+            tau[3 * i + 1] = -(x1 * fx + z1 * fz)
+            tau[3 * i + 2] = -(x2 * fx + z2 * fz)
         return tau
 
     def compute(self, data: mujoco.MjData, t_s: float | None = None) -> np.ndarray:

@@ -30,7 +30,7 @@ import numpy as np
 
 from jumpnav.control.fall import FallCriteria, fall_reason
 from jumpnav.control.gait import Gait, standing, trot
-from jumpnav.control.leg_kinematics import FourLegs, all_legs, foot_jacobian, inverse_kinematics
+from jumpnav.robot.leg import FourLegs, all_legs, foot_jacobian, inverse_kinematics
 from jumpnav.control.mpc import ConvexMpc, MpcSettings, reference_trajectory
 from jumpnav.control.srb_model import SrbDynamics, rigid_body, rz
 from jumpnav.control.swing import SwingSettings, raibert_footholds, swing_points
@@ -38,7 +38,7 @@ from jumpnav.errors import ParameterError, SolveError
 from jumpnav.validation import require_positive
 from jumpnav.robot.params import RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
-from jumpnav.sim.indexing import RobotIndex
+from jumpnav.sim.indexing import JUMPNAV_NAMING, RobotIndex, RobotNaming
 
 MODES = ("stand", "walk")
 
@@ -187,11 +187,12 @@ def wrap_angle(a: float) -> float:
 class WalkingController:
     """Convex-MPC trot and balance stand for the Mini Cheetah in MuJoCo (see module docstring)."""
 
-    def __init__(self, params: RobotParams, model: mujoco.MjModel, settings: WalkingSettings | None = None):
+    def __init__(self, params: RobotParams, model: mujoco.MjModel, settings: WalkingSettings | None = None,
+                 naming: RobotNaming = JUMPNAV_NAMING):
         self.params = params
         self.model = model
         self.s = settings or WalkingSettings()
-        self.idx = RobotIndex.from_model(model)
+        self.idx = RobotIndex.from_model(model, naming)
         self.limiter = TorqueLimiter(params)
         self.legs = all_legs(params)
         self.four = FourLegs(params)

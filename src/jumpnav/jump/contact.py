@@ -8,8 +8,8 @@ Pinning the centre instead (``rolling_foot=False``) plans a foot that slides by 
 1 cm over a push-off), which MuJoCo's friction resists with forces the plan does not have.
 
 With the ball rolling, the contact point's Jacobian is the centre's with r ds/dq added to its
-x row, where s is the shank angle (linear in q: -(pitch + hip + knee) of that leg, up to a
-constant), and the ground force acts at the contact point: J_c^T T. Jdot_c qd equals the
+x row, where s is the shank angle (linear in q: minus the shank's pitch of
+:func:`jumpnav.robot.leg.link_angles`), and the ground force acts at the contact point: J_c^T T. Jdot_c qd equals the
 centre's because ds/dq is constant.
 """
 
@@ -18,14 +18,15 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from jumpnav.robot.leg import JOINT_SENSE
 from jumpnav.robot.planar import NQ, PlanarModel
 
 SHANK_ANGLE_GRADIENT = {
-    "front": np.array([0.0, 0.0, -1.0, -1.0, -1.0, 0.0, 0.0]),
-    "back": np.array([0.0, 0.0, -1.0, 0.0, 0.0, -1.0, -1.0]),
+    "front": -np.array([0.0, 0.0, 1.0, JOINT_SENSE, JOINT_SENSE, 0.0, 0.0]),
+    "back": -np.array([0.0, 0.0, 1.0, 0.0, 0.0, JOINT_SENSE, JOINT_SENSE]),
 }
-"""d(shank angle, counter-clockwise in x-z)/dq of each planar leg [rad/rad] (pitch is positive
-nose-down, so it enters with -1; checked against model.points in the tests)."""
+"""d(shank angle, counter-clockwise in x-z)/dq of each planar leg [rad/rad]: minus the
+gradient of the shank's pitch about +y (checked against model.points in the tests)."""
 
 
 def contact_jacobian(model: PlanarModel, foot: str, q, rolling: bool):

@@ -10,8 +10,9 @@ Files written for one jump (see docs/jump_optimization.md):
   node of the new phase is kept (its forces are those of the new contact set).
 - ``jump.dat``: MIT Cheetah-Software's ``DataReader`` format: raw little-endian float32, 22
   values per 1 ms sample: q (7), qd (7), tau (4), forces (4). The joint convention of the
-  planar model *is* Cheetah-Software's (hip frame, q_hip ~ -0.8, q_knee ~ 1.6 standing; pitch
-  positive nose down), so the values are written as they are, sampled by linear interpolation.
+  planar model *is* Cheetah-Software's (:mod:`jumpnav.robot.leg`: hip and knee about -y, knees
+  behind the hips, q_hip ~ -0.8, q_knee ~ 1.6 standing; pitch positive nose down), so the values
+  are written as they are, sampled by linear interpolation.
 - ``jump.csv``: the same 1 ms samples with named columns (plus ``t`` and ``phase``).
 """
 

@@ -3,7 +3,8 @@
 Two models come from the same parameters:
 
 * :func:`robot_mjcf` / :func:`scene_mjcf`: the 3D robot (floating base, 12 actuated joints
-  named ``{leg}_{joint}`` for leg in FL, FR, RL, RR and joint in abad, hip, knee), motors
+  named ``{leg}_{joint}`` for leg in FL, FR, RL, RR and joint in abad, hip, knee; hip and knee
+  axes from :mod:`jumpnav.robot.leg`, MIT's convention), motors
   limited to the joint torque limits (the torque-speed curve is applied by
   :mod:`jumpnav.sim.actuation` every step), the payload as a body, collision geometry for the
   body, links and feet, and a ``home`` keyframe standing on the floor.
@@ -26,7 +27,10 @@ import xml.etree.ElementTree as ET
 import mujoco
 import numpy as np
 
+from jumpnav.robot.leg import JOINT_AXIS
 from jumpnav.robot.params import JOINTS, LEGS, RobotParams, leg_signs, mirror_inertia_y, physical_inertia
+
+_JOINT_AXIS = " ".join(f"{a:g}" for a in JOINT_AXIS)  # hip and knee, MIT convention
 
 ROBOT_CONTYPE, ROBOT_CONAFFINITY = 1, 2
 WORLD_CONTYPE, WORLD_CONAFFINITY = 2, 1
@@ -125,7 +129,7 @@ def _leg(trunk: ET.Element, params: RobotParams, leg: str) -> None:
                                  "pos": _fmt([0, sy * 0.03, 0]), "euler": "1.5707963 0 0", "rgba": "0.3 0.3 0.3 1"})
     _rotor_body(abad, f"{leg}_hip_rotor", _mirror_y(g.hip_rotor_location_m, sy), params, "y")
     hip = ET.SubElement(abad, "body", {"name": f"{leg}_hip", "pos": _fmt(_mirror_y(g.hip_location_m, sy))})
-    ET.SubElement(hip, "joint", {"name": f"{leg}_hip", "axis": "0 1 0",
+    ET.SubElement(hip, "joint", {"name": f"{leg}_hip", "axis": _JOINT_AXIS,
                                  "range": _fmt(params.limits.range("hip")),
                                  "armature": f"{params.rotor.reflected_inertia('hip'):.10g}"})
     six = g.hip.inertia_kgm2 if sy > 0 else mirror_inertia_y(g.hip.inertia_kgm2)
@@ -135,7 +139,7 @@ def _leg(trunk: ET.Element, params: RobotParams, leg: str) -> None:
     ET.SubElement(hip, "site", {"name": f"{leg}_hip_site", "pos": "0 0 0", "size": "0.01"})
     _rotor_body(hip, f"{leg}_knee_rotor", _mirror_y(g.knee_rotor_location_m, sy), params, "y")
     knee = ET.SubElement(hip, "body", {"name": f"{leg}_knee", "pos": _fmt([0, 0, -g.hip.length_m])})
-    ET.SubElement(knee, "joint", {"name": f"{leg}_knee", "axis": "0 1 0",
+    ET.SubElement(knee, "joint", {"name": f"{leg}_knee", "axis": _JOINT_AXIS,
                                   "range": _fmt(params.limits.range("knee")),
                                   "armature": f"{params.rotor.reflected_inertia('knee'):.10g}"})
     six = g.knee.inertia_kgm2 if sy > 0 else mirror_inertia_y(g.knee.inertia_kgm2)
@@ -156,7 +160,8 @@ def home_qpos(params: RobotParams) -> np.ndarray:
     return np.concatenate([[0.0, 0.0, params.standing_height_m(), 1.0, 0.0, 0.0, 0.0], legs])
 
 
-def _header(name: str) -> ET.Element:
+def robot_header(name: str) -> ET.Element:
+    """The <mujoco> element with jumpnav's compiler, physics options and geom defaults."""
     root = ET.Element("mujoco", {"model": name})
     ET.SubElement(root, "compiler", {"angle": "radian", "autolimits": "true"})
     ET.SubElement(root, "option", {"timestep": f"{TIMESTEP_S}", "integrator": "implicitfast",
@@ -172,7 +177,7 @@ def _header(name: str) -> ET.Element:
 
 def robot_mjcf(params: RobotParams, name: str = "mini_cheetah") -> ET.Element:
     """The 3D robot as an MJCF tree (no floor): call :func:`scene_mjcf` for a runnable scene."""
-    root = _header(name)
+    root = robot_header(name)
     a = params.actuator
     default = root.find("default")
     ET.SubElement(default, "joint", {"damping": f"{a.joint_damping_nms_per_rad:.10g}",
@@ -286,7 +291,7 @@ def planar_twin_mjcf(params: RobotParams) -> ET.Element:
             _rotor_body(abad, f"{tag}_hip_rotor", _mirror_y(g.hip_rotor_location_m, sy), params, "y")
         hip_pos = np.array(g.abad_location_m) * [sx, 1, 1] + np.array(g.hip_location_m)
         thigh = ET.SubElement(trunk, "body", {"name": f"{end}_thigh", "pos": _fmt(hip_pos)})
-        ET.SubElement(thigh, "joint", {"name": f"{end}_hip", "axis": "0 1 0",
+        ET.SubElement(thigh, "joint", {"name": f"{end}_hip", "axis": _JOINT_AXIS,
                                        "armature": f"{2 * params.rotor.reflected_inertia('hip'):.10g}"})
         _inertial(thigh, g.hip.mass_kg, g.hip.com_m, six=g.hip.inertia_kgm2)
         mirror = ET.SubElement(thigh, "body", {"name": f"{end}_thigh_mirror", "pos": _fmt([0, -2 * hip_pos[1], 0])})
@@ -295,7 +300,7 @@ def planar_twin_mjcf(params: RobotParams) -> ET.Element:
         _rotor_body(mirror, f"{end}_knee_rotor_mirror", _mirror_y(g.knee_rotor_location_m, -1), params, "y")
         ET.SubElement(thigh, "site", {"name": f"{end}_hip_site", "pos": "0 0 0"})
         shank = ET.SubElement(thigh, "body", {"name": f"{end}_shank", "pos": _fmt([0, 0, -g.hip.length_m])})
-        ET.SubElement(shank, "joint", {"name": f"{end}_knee", "axis": "0 1 0",
+        ET.SubElement(shank, "joint", {"name": f"{end}_knee", "axis": _JOINT_AXIS,
                                        "armature": f"{2 * params.rotor.reflected_inertia('knee'):.10g}"})
         _inertial(shank, g.knee.mass_kg, g.knee.com_m, six=g.knee.inertia_kgm2)
         smirror = ET.SubElement(shank, "body", {"name": f"{end}_shank_mirror", "pos": _fmt([0, -2 * hip_pos[1], 0])})

@@ -3,18 +3,20 @@
     q = [x, z, pitch, front hip, front knee, back hip, back knee]
     D(q) qdd + C(q, qd) qd + G(q) = B u + J_F(q)^T T_F + J_B(q)^T T_B
 
-Conventions (MIT Cheetah-Software): the body frame is x forward, z up; pitch is a rotation
-about +y, so nose-down is positive. A leg hangs straight down at q_hip = q_knee = 0; with
-absolute angle a = pitch + q_hip (+ q_knee), a link of length l points along
-(-l sin a, -l cos a). The standing pose is about q_hip = -0.8, q_knee = 1.6 rad::
+Conventions: the body frame is x forward, z up; pitch is a rotation about +y, so nose-down is
+positive. The legs follow MIT Cheetah-Software's joint convention as defined once in
+:mod:`jumpnav.robot.leg`: a leg hangs straight down at q_hip = q_knee = 0, hip and knee turn
+about -y, and a link at pitch a (:func:`jumpnav.robot.leg.link_angles`) points along
+(-l sin a, -l cos a). At the standing pose (q_hip = -0.8, q_knee = 1.6 rad) the knees sit
+behind the hips::
 
         nose (+x) ->        pitch > 0: nose down
      +-----------------+
      B  back hip       F  front hip          z
       \\                \\   q_hip < 0 swings   ^
-       o knee           o  the thigh forward  |
+       o knee           o  the foot back      |
       /                /                      +--> x
-     *  foot           *                    (y into the page, left side)
+     *  foot           *                    (left side, y out of the page)
 
 The foot point is the centre of the foot ball; on flat ground it sits foot_radius above z = 0.
 All functions accept numpy arrays (and return numpy) or CasADi symbols (and return symbols).
@@ -29,6 +31,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from jumpnav.robot.leg import link_angles
 from jumpnav.robot.lumped import PlanarParams
 from jumpnav.robot.params import GRAVITY_M_S2, RobotParams
 
@@ -89,8 +92,7 @@ class PlanarModel:
         base = q[0:2]
         th = q[2]
         hip = base + _rot(th) @ ca.vertcat(leg.sign * lp.hip_x_m, lp.hip_z_m)
-        a1 = th + q[leg.hip]
-        a2 = a1 + q[leg.knee]
+        a1, a2 = link_angles(th, q[leg.hip], q[leg.knee])
         knee = hip + _rot(a1) @ ca.vertcat(0, -lp.l_thigh_m)
         foot = knee + _rot(a2) @ ca.vertcat(0, -lp.l_shank_m)
         thigh_com = hip + _rot(a1) @ ca.vertcat(*lp.thigh.com_xz_m)

@@ -2,6 +2,9 @@
 
 Nothing in jumpnav remembers array positions: joints, actuators and sites are found by
 their names (``FL_hip``, ``RR_knee_site``, ...). :class:`RobotIndex` resolves them once.
+:class:`RobotNaming` says what those names are, so the controllers can drive any MuJoCo Mini
+Cheetah in MIT's joint convention (jumpnav's own model by default, or e.g. a URDF somebody
+else wrote, through a joint-name map).
 """
 
 from __future__ import annotations
@@ -30,6 +33,45 @@ def joint_names() -> list[str]:
 
 
 @dataclass(frozen=True)
+class RobotNaming:
+    """The names of a Mini Cheetah's parts in one MuJoCo model.
+
+    Attributes:
+        joints: the 12 leg joints, in jumpnav's order (FL, FR, RL, RR x abad, hip, knee).
+        actuators: the 12 actuators driving them, same order.
+        root: the trunk's free joint.
+        trunk: the trunk body.
+        feet: the 4 foot geoms, FL FR RL RR.
+        payload: the payload body, if the model has one.
+    """
+
+    joints: tuple[str, ...]
+    actuators: tuple[str, ...]
+    root: str = "root"
+    trunk: str = "trunk"
+    feet: tuple[str, ...] = tuple(f"{leg}_foot" for leg in LEGS)
+    payload: str = "payload"
+
+    def __post_init__(self):
+        if len(self.joints) != 12 or len(self.actuators) != 12 or len(self.feet) != 4:
+            raise ModelError("a RobotNaming needs 12 joints, 12 actuators and 4 feet")
+
+    @classmethod
+    def from_joint_map(cls, joint_map: dict[str, str], **parts) -> "RobotNaming":
+        """A naming from ``{jumpnav joint name: model joint name}`` for the 12 joints; the
+        actuators carry the joints' model names unless ``actuators=`` says otherwise."""
+        missing = [n for n in joint_names() if n not in joint_map]
+        if missing:
+            raise ModelError(f"joint map lacks {', '.join(missing)}")
+        joints = tuple(joint_map[n] for n in joint_names())
+        return cls(joints=joints, actuators=tuple(parts.pop("actuators", joints)), **parts)
+
+
+JUMPNAV_NAMING = RobotNaming(joints=tuple(joint_names()), actuators=tuple(joint_names()))
+"""The names in jumpnav's own MJCF (:mod:`jumpnav.robot.mjcf`)."""
+
+
+@dataclass(frozen=True)
 class RobotIndex:
     """Addresses of the robot's state and actuators in one MjModel.
 
@@ -51,21 +93,23 @@ class RobotIndex:
     trunk_body: int
     robot_geoms: np.ndarray
     foot_geoms: np.ndarray
+    naming: RobotNaming = JUMPNAV_NAMING
 
     @classmethod
-    def from_model(cls, model: mujoco.MjModel) -> "RobotIndex":
-        names = joint_names()
+    def from_model(cls, model: mujoco.MjModel, naming: RobotNaming = JUMPNAV_NAMING) -> "RobotIndex":
         try:
-            jids = [model.joint(n).id for n in names]
-            aids = [model.actuator(n).id for n in names]
-            root = model.joint("root").id
-            trunk = model.body("trunk").id
-            feet = [model.geom(f"{leg}_foot").id for leg in LEGS]
+            jids = [model.joint(n).id for n in naming.joints]
+            aids = [model.actuator(n).id for n in naming.actuators]
+            root = model.joint(naming.root).id
+            trunk = model.body(naming.trunk).id
+            feet = [model.geom(n).id for n in naming.feet]
         except KeyError as e:
-            raise ModelError(f"model is not a jumpnav Mini Cheetah: {e}") from None
-        for n, a, j in zip(names, aids, jids):
+            raise ModelError(f"model has no Mini Cheetah part named {e} (see RobotNaming)") from None
+        if model.jnt_type[root] != mujoco.mjtJoint.mjJNT_FREE:
+            raise ModelError(f"joint {naming.root!r} is not a free joint (the trunk must float)")
+        for n, a, j in zip(naming.actuators, aids, jids):
             if model.actuator_trnid[a, 0] != j:
-                raise ModelError(f"actuator {n!r} does not drive joint {n!r}")
+                raise ModelError(f"actuator {n!r} does not drive joint {model.joint(j).name!r}")
         robot_bodies = {trunk}
         for b in range(model.nbody):
             if model.body_parentid[b] in robot_bodies and b != 0:
@@ -80,7 +124,15 @@ class RobotIndex:
             trunk_body=trunk,
             robot_geoms=geoms,
             foot_geoms=np.array(feet, dtype=int),
+            naming=naming,
         )
+
+    def payload_body(self, model: mujoco.MjModel) -> int | None:
+        """Body id of the payload, or None when the model has none."""
+        try:
+            return model.body(self.naming.payload).id
+        except KeyError:
+            return None
 
     def joint_pos(self, data: mujoco.MjData) -> np.ndarray:
         return data.qpos[self.qpos_adr]

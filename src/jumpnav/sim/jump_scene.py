@@ -22,8 +22,10 @@ import mujoco
 import numpy as np
 
 from jumpnav.errors import ParameterError
-from jumpnav.robot.mjcf import CONTACT_TIMECONST_S, FRICTION_CONE, FRICTION_CONES, scene_mjcf, to_xml, world_geom_attrs
+from jumpnav.robot.mjcf import (CONTACT_TIMECONST_S, FRICTION_CONE, FRICTION_CONES, add_floor, robot_header, scene_mjcf,
+                               to_xml, world_geom_attrs)
 from jumpnav.robot.params import RobotParams
+from jumpnav.sim.indexing import JUMPNAV_NAMING, RobotNaming
 
 WINDOW_PREFIX = "window_"
 GROUND_NAMES = ("floor", "ground_takeoff", "ground_landing")
@@ -42,6 +44,7 @@ class WindowScene:
         window_x_max_m: x of the window's far face [m] (cleared = the robot past it).
         ground_dz_m: height of the landing ground relative to the take-off ground [m].
         xml: the MJCF text the model was compiled from (for rendering).
+        naming: the names of the robot's parts in ``model`` (jumpnav's own by default).
     """
 
     model: mujoco.MjModel
@@ -51,6 +54,7 @@ class WindowScene:
     window_x_max_m: float
     ground_dz_m: float
     xml: str = ""
+    naming: RobotNaming = JUMPNAV_NAMING
 
 
 def _fmt(v) -> str:
@@ -66,7 +70,7 @@ def _box(world: ET.Element, name: str, lo, hi, rgba: str) -> None:
 def window_scene_mjcf(params: RobotParams, obstacles_m: np.ndarray, window_width_m: float = 0.6,
                       post_width_m: float = 0.05, bar_top_cap_m: float = 0.4, ground_dz_m: float = 0.0,
                       step_x_m: float | None = None, contact_timeconst_s: float = CONTACT_TIMECONST_S,
-                      friction_cone: str = FRICTION_CONE) -> ET.Element:
+                      friction_cone: str = FRICTION_CONE, robot: bool = True) -> ET.Element:
     """MJCF of the robot, the floor and the window.
 
     Args:
@@ -83,6 +87,8 @@ def window_scene_mjcf(params: RobotParams, obstacles_m: np.ndarray, window_width
         friction_cone: MuJoCo's friction cone, "elliptic" (Coulomb, the default: see
             :data:`jumpnav.robot.mjcf.FRICTION_CONE`) or "pyramidal" (MuJoCo's default), for
             studies of the contact model.
+        robot: include jumpnav's robot (False: the floor and the window only, for another
+            robot model to be attached, :mod:`jumpnav.sim.external_robot`).
     """
     obs = np.asarray(obstacles_m, float)
     if obs.ndim != 2 or obs.shape[1] != 4 or len(obs) == 0:
@@ -102,7 +108,12 @@ def window_scene_mjcf(params: RobotParams, obstacles_m: np.ndarray, window_width
         raise ParameterError(f"contact_timeconst_s must be in [0.001, 0.1] s, got {contact_timeconst_s!r}")
     if friction_cone not in FRICTION_CONES:
         raise ParameterError(f"friction_cone must be 'elliptic' or 'pyramidal', got {friction_cone!r}")
-    root = scene_mjcf(params, name="mini_cheetah_window_jump")
+    if robot:
+        root = scene_mjcf(params, name="mini_cheetah_window_jump")
+    else:
+        root = robot_header("window_jump")
+        ET.SubElement(root, "worldbody")
+        add_floor(root)
     root.find("default/geom").set("solref", f"{contact_timeconst_s:g} 1")
     root.find("option").set("cone", friction_cone)
     world = root.find("worldbody")
@@ -133,12 +144,17 @@ def build_window_scene(params: RobotParams, obstacles_m: np.ndarray, **kwargs) -
     """Compile :func:`window_scene_mjcf` and look its geoms up by name."""
     root = window_scene_mjcf(params, obstacles_m, **kwargs)
     xml = to_xml(root)
-    model = mujoco.MjModel.from_xml_string(xml)
+    return scene_from_model(mujoco.MjModel.from_xml_string(xml), obstacles_m, xml=xml,
+                            ground_dz_m=float(kwargs.get("ground_dz_m", 0.0)))
+
+
+def scene_from_model(model: mujoco.MjModel, obstacles_m: np.ndarray, xml: str = "", ground_dz_m: float = 0.0,
+                     naming: RobotNaming = JUMPNAV_NAMING) -> WindowScene:
+    """A :class:`WindowScene` of a compiled model, its window and ground geoms found by name."""
     names = [model.geom(g).name for g in range(model.ngeom)]
     window = np.array([g for g, n in enumerate(names) if n.startswith(WINDOW_PREFIX)], dtype=int)
     bars = np.array([g for g, n in enumerate(names) if n.startswith(WINDOW_PREFIX + "bar_")], dtype=int)
     ground = np.array([g for g, n in enumerate(names) if n in GROUND_NAMES], dtype=int)
     obs = np.asarray(obstacles_m, float)
     return WindowScene(model=model, window_geoms=window, bar_geoms=bars, ground_geoms=ground,
-                       window_x_max_m=float(obs[:, 1].max()), ground_dz_m=float(kwargs.get("ground_dz_m", 0.0)),
-                       xml=xml)
+                       window_x_max_m=float(obs[:, 1].max()), ground_dz_m=ground_dz_m, xml=xml, naming=naming)

@@ -26,7 +26,7 @@ from jumpnav.control.jump_gains import JumpGains
 from jumpnav.control.jump_reference import JumpReference
 from jumpnav.errors import ParameterError
 from jumpnav.robot.mjcf import FRICTION_CONE, FRICTION_CONES, home_qpos
-from jumpnav.robot.params import LEGS, RobotParams
+from jumpnav.robot.params import RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex, as_slice, joint_names
 from jumpnav.sim.jump_scene import WindowScene, build_window_scene
@@ -196,14 +196,11 @@ class JumpSimResult:
         return d
 
 
-def _apply_perturbation(model: mujoco.MjModel, p: JumpPerturbation) -> None:
-    trunk = model.body("trunk").id
+def _apply_perturbation(model: mujoco.MjModel, idx: RobotIndex, p: JumpPerturbation) -> None:
+    trunk = idx.trunk_body
     model.body_mass[trunk] *= p.body_mass_scale
     model.body_inertia[trunk] *= p.body_mass_scale
-    try:
-        pay = model.body("payload").id
-    except KeyError:
-        pay = None
+    pay = idx.payload_body(model)
     if pay is not None:
         model.body_mass[pay] *= p.payload_mass_scale
         model.body_inertia[pay] *= p.payload_mass_scale
@@ -252,7 +249,7 @@ def _min_bar_clearance(model, qpos_log: np.ndarray, robot_geoms, bars, near_x, e
 
 def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGains | None = None,
                   perturbation: JumpPerturbation | None = None, config: JumpSimConfig | None = None,
-                  recorder=None) -> tuple[JumpSimResult, JumpLog, WindowScene]:
+                  recorder=None, scene: WindowScene | None = None) -> tuple[JumpSimResult, JumpLog, WindowScene]:
     """Run one jump in MuJoCo and measure it.
 
     Args:
@@ -264,6 +261,9 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
         config: timing.
         recorder: optional object with ``capture(model, data)`` and ``fps``, called at that
             rate (video frames).
+        scene: the scene to jump in (default: jumpnav's robot in :func:`build_window_scene`
+            for the reference's bars). Another MuJoCo Mini Cheetah comes in here, its parts
+            named by ``scene.naming``; the perturbation's ground step needs the default scene.
 
     Returns:
         (result, log, scene).
@@ -272,19 +272,22 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
     pert = perturbation or JumpPerturbation()
     cfg = config or JumpSimConfig()
     x0 = float(reference.q[0, 0])
-    scene: WindowScene = build_window_scene(params, reference.obstacles_m, window_width_m=cfg.window_width_m,
-                                            ground_dz_m=pert.ground_dz_m, friction_cone=cfg.friction_cone)
+    if scene is None:
+        scene = build_window_scene(params, reference.obstacles_m, window_width_m=cfg.window_width_m,
+                                   ground_dz_m=pert.ground_dz_m, friction_cone=cfg.friction_cone)
+    elif pert.ground_dz_m != 0.0:
+        raise ParameterError("a ground step (ground_dz_m) needs the default scene")
     model = scene.model
-    _apply_perturbation(model, pert)
+    idx = RobotIndex.from_model(model, scene.naming)
+    _apply_perturbation(model, idx, pert)
     data = mujoco.MjData(model)
-    idx = RobotIndex.from_model(model)
     qpos0 = home_qpos(params)
     qpos0[0] = x0
     data.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 7] = qpos0[:7]
     data.qpos[idx.qpos_adr] = qpos0[7:]
     mujoco.mj_forward(model, data)
     limiter = TorqueLimiter(params, strength=pert.strength)
-    ctrl = JumpController(params, reference, gains)
+    ctrl = JumpController(params, reference, gains, naming=scene.naming)
     ctrl.bind(model)
     substeps = max(1, round(CONTROL_DT_S / model.opt.timestep))
     lat_steps = int(round(pert.latency_s / model.opt.timestep))
@@ -447,7 +450,7 @@ def _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_do
     # cleared: every robot body (and foot) past the window's far face
     robot_bodies = sorted({int(data.model.geom_bodyid[g]) for g in idx.robot_geoms})
     xs = [data.xpos[b, 0] for b in robot_bodies]
-    xs += [data.site_xpos[data.model.site(f"{leg}_foot_site").id, 0] for leg in LEGS]
+    xs += data.geom_xpos[idx.foot_geoms, 0].tolist()
     cleared = bool(min(xs) > scene.window_x_max_m)
     # tracking
     names = joint_names()

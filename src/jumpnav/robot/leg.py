@@ -1,17 +1,30 @@
-"""3D leg kinematics of the Mini Cheetah in Cheetah-Software's convention.
+"""The Mini Cheetah's leg, defined once: MIT Cheetah-Software's joint convention and kinematics.
 
-Each leg has an abad joint about body x at ``abad_location`` (x and y mirrored per leg), a hip
-joint about y offset ``hip_location`` (y mirrored) in the abad frame, and a knee joint about y
-``l_hip`` below the hip. The foot point is the foot-ball centre, ``l_knee`` below the knee. With
-all joints at zero the leg hangs straight down. In the hip frame (x forward, z up):
+Every model in jumpnav takes its leg geometry from here: the MuJoCo joint axes
+(:data:`JOINT_AXIS`), the planar model's link angles (:func:`link_angles`), the 3D forward
+kinematics, Jacobians and IK below, and through them footholds, swing, the jump NLP's key
+points, the landing IK and the exported files. No other module carries a sign of its own.
 
-    foot x = -(l_hip sin q_hip + l_knee sin(q_hip + q_knee))
+The convention (Cheetah-Software ``computeLegJacobianAndPosition``, LegController.cpp). Each
+leg has an abad joint about body x at ``abad_location`` (x and y mirrored per leg), a hip joint
+offset ``hip_location`` (y mirrored) in the abad frame, and a knee joint ``l_hip`` below the
+hip. Hip and knee turn about **-y** of the body on all four legs, so a positive hip angle swings
+the foot forward. With all joints at zero the leg hangs straight down. In the hip frame
+(x forward, z up):
+
+    foot x = +(l_hip sin q_hip + l_knee sin(q_hip + q_knee))
     foot z = -(l_hip cos q_hip + l_knee cos(q_hip + q_knee))
 
-and the abad rotation Rx(q_abad) turns [0, ±l_abad, 0] + [foot x, 0, foot z] into the abad frame.
+and the abad rotation Rx(q_abad) turns [foot x, ±l_abad, foot z] into the abad frame. At the
+standing pose (q_hip -0.8, q_knee +1.6) the knee sits 0.15 m **behind** the hip and the foot
+about under it: the knees point backward on all four legs. The foot point is the foot-ball
+centre, ``l_knee`` below the knee. Body pitch turns about +y (nose down positive, REP-103), so
+a link's pitch in the world is the body pitch minus its joint angles (:func:`link_angles`).
+
 Positions are in the body frame, relative to the body origin (:func:`foot_position`) or to the
-abad joint (:func:`foot_in_leg_frame`). Tests check both against MuJoCo's sites and
-``mj_jacSite``.
+abad joint (:func:`foot_in_leg_frame`). Tests check them against MuJoCo's sites and
+``mj_jacSite``, against the formula above written out, and against pybullet_data's independent
+Mini Cheetah URDF.
 """
 
 from __future__ import annotations
@@ -23,6 +36,38 @@ import numpy as np
 
 from jumpnav.errors import ParameterError
 from jumpnav.robot.params import LEGS, RobotParams, leg_signs
+
+JOINT_AXIS = (0.0, -1.0, 0.0)
+"""Axis of every hip and knee joint in its parent's frame (MuJoCo, URDF): -y of the body."""
+JOINT_SENSE = JOINT_AXIS[1]
+"""d(link pitch about +y) / d(joint angle) for the hip and knee joints: -1."""
+TRUNK_PITCH_TORQUE_PER_HIP_TORQUE = -JOINT_SENSE
+"""Torque about +y (nose down) on the trunk per unit hip torque, the thigh held fixed [-]:
+the joint pushes the trunk with minus its torque about the joint axis."""
+
+
+def link_angles(pitch, q_hip, q_knee):
+    """Pitch about +y of the thigh and of the shank, from the body pitch and the joint angles.
+
+    A link of length l at pitch a points from its joint along (-l sin a, -l cos a) in the
+    sagittal (x, z) plane. Works on floats, numpy arrays and CasADi symbols alike.
+    """
+    thigh = pitch + JOINT_SENSE * q_hip
+    return thigh, thigh + JOINT_SENSE * q_knee
+
+
+def sagittal_foot(l_hip: float, l_knee: float, q_hip, q_knee):
+    """(x, z) of the foot centre relative to the hip joint, in the leg plane [m]."""
+    a1, a2 = link_angles(0.0, q_hip, q_knee)
+    return -(l_hip * np.sin(a1) + l_knee * np.sin(a2)), -(l_hip * np.cos(a1) + l_knee * np.cos(a2))
+
+
+def sagittal_jacobian(l_hip: float, l_knee: float, q_hip: float, q_knee: float):
+    """((dx/dq_hip, dx/dq_knee), (dz/dq_hip, dz/dq_knee)) of :func:`sagittal_foot`, in plain
+    floats for the 1 kHz loop [m/rad]."""
+    c1, c12 = math.cos(q_hip), math.cos(q_hip + q_knee)
+    s1, s12 = math.sin(q_hip), math.sin(q_hip + q_knee)
+    return ((l_hip * c1 + l_knee * c12, l_knee * c12), (l_hip * s1 + l_knee * s12, l_knee * s12))
 
 
 @dataclass(frozen=True)
@@ -68,9 +113,7 @@ def _rx(a: float) -> np.ndarray:
 def foot_in_leg_frame(geo: LegGeometry3D, q: np.ndarray) -> np.ndarray:
     """Foot centre relative to the abad joint, in body axes [m], for q = (abad, hip, knee)."""
     q0, q1, q2 = q
-    l1, l2 = geo.hip_link_m, geo.knee_link_m
-    x = -(l1 * np.sin(q1) + l2 * np.sin(q1 + q2))
-    z = -(l1 * np.cos(q1) + l2 * np.cos(q1 + q2))
+    x, z = sagittal_foot(geo.hip_link_m, geo.knee_link_m, q1, q2)
     return _rx(q0) @ np.array([x, geo.abad_link_m, z])
 
 
@@ -85,15 +128,14 @@ def foot_jacobian(geo: LegGeometry3D, q: np.ndarray) -> np.ndarray:
     l1, l2 = geo.hip_link_m, geo.knee_link_m
     s1, c1 = np.sin(q1), np.cos(q1)
     s12, c12 = np.sin(q1 + q2), np.cos(q1 + q2)
-    x = -(l1 * s1 + l2 * s12)
     z = -(l1 * c1 + l2 * c12)
     c0, s0 = np.cos(q0), np.sin(q0)
     y = geo.abad_link_m
     # d/dq0 of Rx(q0) [x, y, z]
     d0 = np.array([0.0, -s0 * y - c0 * z, c0 * y - s0 * z])
     # hip and knee move the foot in the abad frame's xz plane, then Rx(q0)
-    dx1, dz1 = -(l1 * c1 + l2 * c12), (l1 * s1 + l2 * s12)
-    dx2, dz2 = -l2 * c12, l2 * s12
+    dx1, dz1 = l1 * c1 + l2 * c12, l1 * s1 + l2 * s12
+    dx2, dz2 = l2 * c12, l2 * s12
     d1 = np.array([dx1, -s0 * dz1, c0 * dz1])
     d2 = np.array([dx2, -s0 * dz2, c0 * dz2])
     return np.column_stack([d0, d1, d2])
@@ -122,8 +164,8 @@ def inverse_kinematics(geo: LegGeometry3D, p_leg: np.ndarray) -> np.ndarray:
         raise ParameterError(f"foot point {p_leg} is out of reach of leg {geo.leg} "
                              f"(distance {np.sqrt(d2):.3f} m in the leg plane, reach {l1 + l2:.3f} m)")
     q2 = np.arccos(np.clip(c2, -1.0, 1.0))
-    # foot = -(l1 s1 + l2 s12), -(l1 c1 + l2 c12): angle of (-x, -z) is q1 + atan2(l2 s2, l1 + l2 c2)
-    q1 = np.arctan2(-px, -zp) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
+    # foot = (l1 s1 + l2 s12, -(l1 c1 + l2 c12)): the angle of (x, -z) is q1 + atan2(l2 s2, l1 + l2 c2)
+    q1 = np.arctan2(px, -zp) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
     return np.array([q0, q1, q2])
 
 
@@ -157,10 +199,10 @@ class FourLegs:
             s1, c1, s12, c12, s0, c0 = sin(q1), cos(q1), sin(q12), cos(q12), sin(q0), cos(q0)
             dz1 = l1 * s1 + l2 * s12
             dz2 = l2 * s12
-            x = -dz1
+            x = dz1
             z = -(l1 * c1 + l2 * c12)
             P.append((ax + x, ay + c0 * y - s0 * z, az + s0 * y + c0 * z))
-            j00, j01, j02 = 0.0, z, -l2 * c12
+            j00, j01, j02 = 0.0, -z, l2 * c12
             j10, j11, j12 = -s0 * y - c0 * z, -s0 * dz1, -s0 * dz2
             j20, j21, j22 = c0 * y - s0 * z, c0 * dz1, c0 * dz2
             J.append(((j00, j01, j02), (j10, j11, j12), (j20, j21, j22)))
