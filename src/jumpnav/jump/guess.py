@@ -2,8 +2,9 @@
 
 The ballistic guess: the robot crouches and pitches up on its back feet (phases 1-2), flies a
 parabola whose apex sits between the sill (feet tucked above it) and the head bar (payload
-below it) over the bars, and lands at rest past the window (phase 4). Legs are interpolated
-between the stance and a tucked pose. Velocities and accelerations are the finite differences
+below it) over the bars, and lands at rest past the window (phase 4). The legs on the ground
+keep their feet where they stand (planar IK, :func:`jumpnav.robot.leg.sagittal_ik`); legs in
+the air are interpolated between the stance and a tucked pose. Velocities and accelerations are the finite differences
 of that path; forces share the weight among the feet in contact. The bounding box, its convex
 weights gamma and the OBCA duals are computed from the guessed geometry, so the duals are
 feasible for the guessed path wherever it is collision-free (H-OBCA's practice).
@@ -19,6 +20,7 @@ from jumpnav.jump.geometry import rot
 from jumpnav.jump.phases import FEET, PHASES
 from jumpnav.jump.problem import BOX_VERTICES, LINK_POINTS, N_OBSTACLES, ROBOT_PARTS, JumpProblem
 from jumpnav.jump.window import Window
+from jumpnav.robot.leg import sagittal_ik
 from jumpnav.robot.params import GRAVITY_M_S2
 
 TUCK_HIP_RAD = -1.1
@@ -54,6 +56,16 @@ def ballistic_guess(prob: JumpProblem, window: Window) -> np.ndarray:
     durations = np.clip(durations, [b[0] for b in bounds], [b[1] for b in bounds])
     T3 = durations[2]
 
+    feet0 = np.asarray(model.feet(q0))  # (2, 2): columns front, back
+
+    def planted(q, leg):
+        """Set the hip and knee of ``leg`` (0 front, 1 back) so that its foot stays at feet0."""
+        sign = 1.0 if leg == 0 else -1.0
+        R = rot(q[2])
+        hip = q[0:2] + R @ np.array([sign * lp.hip_x_m, lp.hip_z_m])
+        x, z = R.T @ (feet0[:, leg] - hip)
+        q[3 + 2 * leg], q[4 + 2 * leg] = sagittal_ik(lp.l_thigh_m, lp.l_shank_m, x, z)
+
     def path(i, s):
         """q of phase i at normalized time s in [0, 1]."""
         q = q0.copy()
@@ -61,19 +73,28 @@ def ballistic_guess(prob: JumpProblem, window: Window) -> np.ndarray:
             q[0] = 0.02 * _smooth(s)
             q[1] = z0 - 0.04 * math.sin(math.pi * s)
             q[2] = -0.15 * _smooth(s)
+            planted(q, 0)
+            planted(q, 1)
         elif i == 2:  # pitch up and extend the back leg
             q[0] = 0.02 + (x_to - 0.02) * s
             q[1] = z0 + (z_to - z0) * s
             q[2] = -0.15 - 0.1 * s
+            planted(q, 0)
+            a = _smooth(s)
+            q[3] += (TUCK_HIP_RAD - q[3]) * a
+            q[4] += (TUCK_KNEE_RAD - q[4]) * a
+            planted(q, 1)
         elif i == 3:
             t = s * T3
             vz = GRAVITY_M_S2 * t_up
             q[0] = x_to + (x_land - x_to) * s
             q[1] = z_to + vz * t - 0.5 * GRAVITY_M_S2 * t * t
             q[2] = -0.25 + 0.25 * s
-            k = math.sin(math.pi * s)
-            q[3] = q[5] = q0[3] + (TUCK_HIP_RAD - q0[3]) * k
-            q[4] = q[6] = q0[4] + (TUCK_KNEE_RAD - q0[4]) * k
+            # from the lift-off pose into the tuck, held over the bars, out to the stance
+            lift = path(2, 1.0)
+            tuck = np.array([TUCK_HIP_RAD, TUCK_KNEE_RAD] * 2)
+            a, b = _smooth(s / 0.3), _smooth((s - 0.6) / 0.4)
+            q[3:7] = (1 - b) * ((1 - a) * lift[3:7] + a * tuck) + b * q0[3:7]
         else:
             q[0] = x_land
             q[1] = z0

@@ -62,6 +62,21 @@ def sagittal_foot(l_hip: float, l_knee: float, q_hip, q_knee):
     return -(l_hip * np.sin(a1) + l_knee * np.sin(a2)), -(l_hip * np.cos(a1) + l_knee * np.cos(a2))
 
 
+def sagittal_ik(l_hip: float, l_knee: float, x: float, z: float) -> tuple[float, float]:
+    """(q_hip, q_knee) that put the foot centre at (x, z) relative to the hip joint in the leg
+    plane (body axes), the knee bent backwards (q_knee > 0); a point out of reach is pulled
+    onto the edge of the reach along its direction."""
+    d = math.hypot(x, z)
+    lo, hi = abs(l_hip - l_knee) + 1e-6, l_hip + l_knee - 1e-6
+    if d < lo or d > hi:
+        scale = min(max(d, lo), hi) / max(d, 1e-12)
+        x, z, d = x * scale, z * scale, min(max(d, lo), hi)
+    c2 = (d * d - l_hip * l_hip - l_knee * l_knee) / (2 * l_hip * l_knee)
+    q_knee = math.acos(max(-1.0, min(1.0, c2)))
+    q_hip = math.atan2(x, -z) - math.atan2(l_knee * math.sin(q_knee), l_hip + l_knee * math.cos(q_knee))
+    return q_hip, q_knee
+
+
 def sagittal_jacobian(l_hip: float, l_knee: float, q_hip: float, q_knee: float):
     """((dx/dq_hip, dx/dq_knee), (dz/dq_hip, dz/dq_knee)) of :func:`sagittal_foot`, in plain
     floats for the 1 kHz loop [m/rad]."""
