@@ -46,7 +46,7 @@ from jumpnav.control.jump_statics import static_lumped_torques
 from jumpnav.robot.leg import (TRUNK_PITCH_TORQUE_PER_HIP_TORQUE, LegGeometry3D, foot_jacobian, foot_position,
                               inverse_kinematics, sagittal_jacobian)
 from jumpnav.control.srb_model import rz
-from jumpnav.control.walking import WalkingController
+from jumpnav.control.walking import VelocityCommand, WalkingController
 from jumpnav.errors import ParameterError
 from jumpnav.robot.params import JOINTS, LEGS, RobotParams
 from jumpnav.robot.planar import PlanarModel
@@ -417,7 +417,9 @@ class JumpController:
                     q_des, qd_des, ff = q_a + sm * (q_b - q_a), rate * (q_b - q_a), ff_a + sm * (ff_b - ff_a)
                     self._q[k], self._qd[k], self._ff[k] = q_des, qd_des, ff  # desired values, for the log
                     return ff + self._kp_stand * (q_des - q) + self._kd_stand * (qd_des - qd)
-                tau = self._walk.compute(data, t)
+                tau = self._walk.compute(data, t, self._runout_command(data, t))
+                if self._ran_out:
+                    return tau  # a robot that trotted out stays on the balance stand
                 v = data.qvel[self._root_dof:self._root_dof + 6]
                 g = self.gains
                 if (g.handover_speed_m_s > 0 and t - self._balance_t0 >= g.handover_after_s
@@ -440,6 +442,31 @@ class JumpController:
         pitch, rate = trunk_pitch(root_q, root_v)
         return self._eq18(k, data.qpos[self._qpos_adr], data.qvel[self._dof_adr], pitch, rate,
                           float(root_q[2]), float(root_v[2]))
+
+    def _runout_command(self, data: mujoco.MjData, t: float) -> VelocityCommand | None:
+        """The walking command of the landing's run-out (JumpGains.runout_*): decided once,
+        ``runout_after_s`` after the touchdown, from the trunk's speed along the jump's heading;
+        then that speed falling at ``runout_decel_m_s2``, and a stand once it reaches zero."""
+        g = self.gains
+        if self._runout is None:
+            if g.runout_speed_m_s <= 0 or t - self._balance_t0 < g.runout_after_s:
+                return None
+            yaw = self._start_pose[2]
+            v = data.qvel[self._root_dof:self._root_dof + 2]
+            speed = float(v[0] * math.cos(yaw) + v[1] * math.sin(yaw))
+            self._runout = (t, speed) if speed > g.runout_speed_m_s else False
+            if self._runout:
+                self._walk.run_on(speed)
+                self._ran_out = True
+        if not self._runout:
+            return None
+        t0, v0 = self._runout
+        vx = v0 - g.runout_decel_m_s2 * (t - t0)
+        if vx <= 0.0:
+            self._walk.set_mode("stand")
+            self._runout = False
+            return None
+        return VelocityCommand(vx=vx)
 
     def _stand_over_feet(self, data: mujoco.MjData, q: np.ndarray) -> np.ndarray:
         """12 joint angles that put the trunk level, at the standing height, over the feet where
@@ -507,6 +534,8 @@ class JumpController:
         self._walk.catch(data, t, target_xy=np.array([x0 + dx * math.cos(yaw), y0 + dx * math.sin(yaw)]))
         self._balancing = True
         self._balance_t0 = t
+        self._runout: tuple[float, float] | bool | None = None
+        self._ran_out = False
         self.touchdown_s = k * self.dt_s
         # from here on the joints have no desired values: the balance stand commands forces
         self._q[k:] = np.nan

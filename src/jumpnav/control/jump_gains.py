@@ -109,6 +109,13 @@ class JumpGains:
             it; the blend carries the trunk
             over the feet where the balance stand would creep there at 0.3 m/s, for a fraction
             of its cost per tick. 0 speed: no handover (the hold above only).
+        runout_speed_m_s [m/s], runout_decel_m_s2 [m/s^2], runout_after_s [s]: a "balance"
+            landing that is still faster than ``runout_speed_m_s`` along the jump's heading
+            ``runout_after_s`` after the touchdown trots on
+            (:meth:`jumpnav.control.walking.WalkingController.run_on`) at that speed, slowing
+            at ``runout_decel_m_s2``, then stands: a robot arriving faster than its feet can
+            brake from where they landed steps to stop instead of tipping over them. 0 speed:
+            never.
         friction_compensation: add the joints' dry friction and viscous damping (from the
             robot parameters) along the desired joint speed to the feed-forward torque of the
             jump; the planar plan has no joint friction, and in the flight and the swing of the
@@ -162,6 +169,9 @@ class JumpGains:
     handover_speed_m_s: float = 0.4
     handover_rate_rad_s: float = 0.5
     handover_after_s: float = 0.2
+    runout_speed_m_s: float = 0.5
+    runout_decel_m_s2: float = 1.5
+    runout_after_s: float = 0.05
 
     def __post_init__(self):
         for name in ("all_feet", "rear_feet", "flight", "landing_start", "landing_end", "stand"):
@@ -169,7 +179,8 @@ class JumpGains:
                 raise ParameterError(f"{name} must be PhaseGains, got {type(getattr(self, name)).__name__}")
         for name in ("abad_kp", "abad_kd", "crouch_s", "settle_s", "stand_blend_s", "pitch_kp", "pitch_kd",
                      "height_kp", "height_kd", "touchdown_wait_s", "hold_speed_m_s", "hold_rate_rad_s",
-                     "handover_speed_m_s", "handover_rate_rad_s", "handover_after_s", "pd_delay_s"):
+                     "handover_speed_m_s", "handover_rate_rad_s", "handover_after_s", "pd_delay_s",
+                     "runout_speed_m_s", "runout_decel_m_s2", "runout_after_s"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ParameterError(f"{name} must be a finite number >= 0, got {v!r}")

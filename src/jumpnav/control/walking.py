@@ -283,6 +283,18 @@ class WalkingController:
         feet_b, _ = self.four.kinematics(x.q)
         self.ground_z_m = float(np.min(x.p_origin[2] + feet_b @ x.R.T[:, 2]) - self.foot_z_m)
 
+    def run_on(self, speed_m_s: float) -> None:
+        """Trot on at ``speed_m_s`` forward (heading frame) from now, the command filter starting
+        at that speed rather than ramping up from rest: for a robot that arrives faster than a
+        stand can brake (a jump's landing). Lower the speed with the ``cmd`` of
+        :meth:`compute`, then :meth:`set_mode` ("stand")."""
+        self._require_init()
+        if not math.isfinite(speed_m_s):
+            raise ParameterError(f"speed must be finite, got {speed_m_s!r}")
+        self._requested = "walk"
+        self._catch_target = False
+        self._cmd_filt[:] = (speed_m_s, 0.0, 0.0)
+
     def set_mode(self, mode: str, yaw: float | None = None) -> None:
         """Request "stand" or "walk". ``yaw`` [rad, world] with "stand": turn in place to it first,
         then stand still there."""

@@ -121,23 +121,57 @@ def ballistic_guess(prob: JumpProblem, window: Window) -> np.ndarray:
         tau = np.zeros((4, n + 1))
         for j in range(n + 1):
             tau[:, j], grf[:, j] = _inverse_dynamics(model, q[:, j], qd[:, j], qdd[:, j], ph, grf[:, j])
-        x[f"q[{i}]"] = q
-        x[f"qd[{i}]"] = qd
-        x[f"qdd[{i}]"] = qdd
-        x[f"grf[{i}]"] = grf
-        x[f"tau[{i}]"] = tau
-        if f"constrained_grf[{i}]" in lay.blocks:  # JumpOptions.constrained_friction
-            rows = [r for fi, foot in enumerate(FEET) if ph.in_contact(foot) for r in (2 * fi, 2 * fi + 1)]
-            # samples: node j, then the midpoint of interval j
-            x[f"constrained_qdd[{i}]"] = np.repeat(qdd[:, :-1], 2, axis=1)
-            x[f"constrained_grf[{i}]"] = np.repeat(grf[rows, :-1], 2, axis=1)
-        if f"part_lambda[{i}]" in lay.blocks:
-            x.update(part_dual_guess(prob, window, q, i))
-        elif i in (2, 3):
-            x.update(geometry_guess(prob, window, q, i))
-    xv = lay.pack(x)
-    lbx, ubx = lay.bounds()
+        x.update(_phase_blocks(prob, window, ph, q, qd, qdd, tau, grf))
+    return _pack(prob, x)
+
+
+def _phase_blocks(prob: JumpProblem, window: Window, ph, q, qd, qdd, tau, grf) -> dict[str, np.ndarray]:
+    """The decision blocks of one phase from its node states, torques and forces; the
+    constrained-force samples, the bounding box and the OBCA / part duals follow from them."""
+    i = ph.number
+    lay = prob.layout
+    x = {f"q[{i}]": q, f"qd[{i}]": qd, f"qdd[{i}]": qdd, f"grf[{i}]": grf, f"tau[{i}]": tau}
+    if f"constrained_grf[{i}]" in lay.blocks:  # JumpOptions.constrained_friction
+        rows = [r for fi, foot in enumerate(FEET) if ph.in_contact(foot) for r in (2 * fi, 2 * fi + 1)]
+        # samples: node j, then the midpoint of interval j
+        x[f"constrained_qdd[{i}]"] = np.repeat(qdd[:, :-1], 2, axis=1)
+        x[f"constrained_grf[{i}]"] = np.repeat(grf[rows, :-1], 2, axis=1)
+    if f"part_lambda[{i}]" in lay.blocks:
+        x.update(part_dual_guess(prob, window, q, i))
+    elif i in (2, 3):
+        x.update(geometry_guess(prob, window, q, i))
+    return x
+
+
+def _pack(prob: JumpProblem, x: dict) -> np.ndarray:
+    xv = prob.layout.pack(x)
+    lbx, ubx = prob.layout.bounds()
     return np.clip(xv, lbx, ubx)
+
+
+def _resample(a: np.ndarray, n_nodes: int) -> np.ndarray:
+    """Columns of ``a`` (nodes evenly spaced over a phase) linearly resampled to n_nodes."""
+    s_from = np.linspace(0.0, 1.0, a.shape[1])
+    s_to = np.linspace(0.0, 1.0, n_nodes)
+    return np.stack([np.interp(s_to, s_from, row) for row in a])
+
+
+def trajectory_guess(prob: JumpProblem, window: Window, source: JumpProblem, x_source: np.ndarray) -> np.ndarray:
+    """An initial point for ``prob`` from a solution of another jump problem (other options,
+    other interval counts): every phase's nodes resampled onto ``prob``'s grid, its durations
+    and impulse kept, the duals rebuilt from the geometry. A continuation across problem
+    structures (a paper-literal solve starting a transfer-option one)."""
+    d = source.layout.unpack(x_source)
+    x = {"T": d["T"]}
+    if "impulse" in d and "impulse" in prob.layout.blocks:
+        x["impulse"] = d["impulse"]
+    if "delta" in prob.layout.blocks:
+        x["delta"] = _resample(d["delta"], prob.layout.blocks["delta"][1][1])
+    for ph, n in zip(PHASES, prob.options.intervals):
+        i = ph.number
+        arrays = [_resample(d[f"{k}[{i}]"], n + 1) for k in ("q", "qd", "qdd", "tau", "grf")]
+        x.update(_phase_blocks(prob, window, ph, *arrays))
+    return _pack(prob, x)
 
 
 def _inverse_dynamics(model, q, qd, qdd, ph, grf0, reg=1e-3):

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from jumpnav.errors import SolveError
-from jumpnav.jump.guess import ballistic_guess
+from jumpnav.jump.guess import ballistic_guess, trajectory_guess
 from jumpnav.jump.options import JumpOptions
 from jumpnav.jump.phases import PHASES
 from jumpnav.jump.problem import JumpProblem, build_problem, window_parameters
@@ -103,12 +103,21 @@ def check_opening(params: RobotParams, window: Window, options: JumpOptions) -> 
             status="Infeasible_Window", details={"opening_m": opening, "min_opening_m": need})
 
 
-def relaxed_transfer_options(options: JumpOptions) -> JumpOptions:
-    """The options without the transfer constraints (torque margin, sill margin beyond d_min,
-    pitch at touchdown, landing at rest, trunk height, take-off friction below the paper's 0.5),
-    same variables: a continuation start."""
-    return options.updated(torque_margin=0.0, mu_takeoff=max(options.mu_takeoff, 0.5), d_min_feet_m=0.0, pitch_touchdown_max_rad=float("inf"),
-                           land_at_rest=False, min_trunk_height_m=0.0)
+CONTINUATION_KNEE_M = 0.10
+"""Knee height above the floor in the take-off phases of the continuation's first problem [m]:
+without it the paper's formulation bows the trunk over the front feet with the knees (which
+point backward) on the floor, a start the transfer problem does not recover from."""
+
+
+def continuation_options(options: JumpOptions) -> JumpOptions:
+    """The first problem of a cold solve's continuation: the paper's formulation and interval
+    counts, with the geometry, foot model and solver settings of ``options`` and the knees kept
+    off the floor. It converges from the ballistic guess; its trajectory, resampled onto
+    ``options``' grid (:func:`jumpnav.jump.guess.trajectory_guess`), starts ``options``'
+    problem."""
+    return JumpOptions(geometry=options.geometry, rolling_foot=options.rolling_foot,
+                       min_knee_height_m=max(options.min_knee_height_m, CONTINUATION_KNEE_M),
+                       max_iter=options.max_iter, tol=options.tol, max_cpu_s=options.max_cpu_s)
 
 
 def get_problem(params: RobotParams, options: JumpOptions) -> JumpProblem:
@@ -179,8 +188,10 @@ def optimize_jump(params: RobotParams, window: Window, options: JumpOptions | No
         params: the robot (payload included).
         window: the two bars.
         options: how to build and solve; defaults to :class:`JumpOptions()`.
-        warm_from: a solved neighbour (same robot and options): its primal and dual solution
-            start IPOPT in warm-start mode.
+        warm_from: a solved neighbour. With the same robot and options its primal and dual
+            solution start IPOPT in warm-start mode; with other options (another problem
+            structure) its trajectory, resampled onto this problem's grid
+            (:func:`jumpnav.jump.guess.trajectory_guess`), is the cold start.
         progress: print IPOPT's iterations to stderr.
         verify: run the independent check (always on for a reported success).
 
@@ -192,29 +203,31 @@ def optimize_jump(params: RobotParams, window: Window, options: JumpOptions | No
     check_opening(params, window, options)
     prob = get_problem(params, options)
     p = window_parameters(window)
-    if warm_from is not None:
+    same_structure = warm_from is not None and warm_from.problem is prob
+    if same_structure:
         s = warm_from.solution
         sol = solve_nlp(prob, p, s.x, s.lam_x, s.lam_g, warm=True, progress=progress, settings=options)
+    elif warm_from is not None:
+        x0 = trajectory_guess(prob, window, warm_from.problem, warm_from.solution.x)
+        sol = solve_nlp(prob, p, x0, progress=progress, settings=options)
     else:
-        x0 = ballistic_guess(prob, window)
-        relaxed = relaxed_transfer_options(options)
-        try:
-            if options.continuation and relaxed != options:
-                raise SolveError("continuation first", status="continuation")
-            sol = solve_nlp(prob, p, x0, progress=progress, settings=options)
-        except SolveError as first:
-            if relaxed == options:
-                raise
-            # continuation: the same NLP without the transfer constraints (which the ballistic
-            # guess is far from) converges from the guess; its solution starts this one
+        sol = None
+        if not options.continuation:
             try:
-                easy = solve_nlp(get_problem(params, relaxed), p, x0, progress=progress, settings=relaxed)
-            except SolveError as easy_error:
-                if first.status == "continuation":
+                sol = solve_nlp(prob, p, ballistic_guess(prob, window), progress=progress, settings=options)
+            except SolveError:
+                if continuation_options(options) == options:
                     raise
-                raise first from easy_error
-            sol = solve_nlp(prob, p, easy.x, progress=progress, settings=options)
-            sol.solve_time_s += easy.solve_time_s
+        if sol is None:
+            start = continuation_options(options)
+            first_prob = get_problem(params, start)
+            first = solve_nlp(first_prob, p, ballistic_guess(first_prob, window), progress=progress, settings=start)
+            if first_prob is prob:
+                sol = first
+            else:
+                x0 = trajectory_guess(prob, window, first_prob, first.x)
+                sol = solve_nlp(prob, p, x0, progress=progress, settings=options)
+                sol.solve_time_s += first.solve_time_s
     phases = phases_from_solution(prob, sol.x)
     traj = trajectory_from_phases(prob, phases, window)
     costs = prob.evaluate_costs(sol.x, p)

@@ -80,6 +80,9 @@ class JumpOptions:
         pitch_touchdown_max_rad: largest |pitch| at touchdown and throughout the landing
             phase [rad] (the plans without it touch down at 13-20 deg; "landed upright" in
             MuJoCo allows 20 deg); ``inf`` disables it.
+        pitch_takeoff_max_rad: largest |pitch| in the take-off phases (1, 2) [rad]; ``inf``
+            disables it. Without it the transfer plans bow the trunk nose-down over the front
+            feet and then rear up by ~50 deg on the back feet before the lift-off.
         land_at_rest: the final node has qd = 0 (all 7 coordinates): the trajectory ends in
             the state the stand controller takes over.
         rolling_foot: the contact constraint, the ground forces and the impact act at the
@@ -145,6 +148,7 @@ class JumpOptions:
     d_min_feet_m: float = 0.0
     torque_margin: float = 0.0
     pitch_touchdown_max_rad: float = math.inf
+    pitch_takeoff_max_rad: float = math.inf
     land_at_rest: bool = False
     min_trunk_height_m: float = 0.0
     rolling_foot: bool = False
@@ -186,9 +190,10 @@ class JumpOptions:
                 raise ParameterError(f"{k} must be a finite number >= 0, got {v!r}")
         if not (math.isfinite(self.torque_margin) and 0.0 <= self.torque_margin < 0.5):
             raise ParameterError(f"torque_margin must be a fraction in [0, 0.5), got {self.torque_margin!r}")
-        if not (self.pitch_touchdown_max_rad > 0 and not math.isnan(self.pitch_touchdown_max_rad)):
-            raise ParameterError(f"pitch_touchdown_max_rad must be > 0 (inf disables it), got "
-                                 f"{self.pitch_touchdown_max_rad!r}")
+        for k in ("pitch_touchdown_max_rad", "pitch_takeoff_max_rad"):
+            v = getattr(self, k)
+            if not (isinstance(v, (int, float)) and v > 0 and not math.isnan(v)):
+                raise ParameterError(f"{k} must be > 0 (inf disables it), got {v!r}")
         for k in ("land_at_rest", "rolling_foot", "continuation", "constrained_friction"):
             if not isinstance(getattr(self, k), bool):
                 raise ParameterError(f"{k} must be True or False, got {getattr(self, k)!r}")
@@ -220,28 +225,25 @@ class JumpOptions:
                 self.d_min_feet_m, self.torque_margin, self.pitch_touchdown_max_rad, self.land_at_rest,
                 self.min_trunk_height_m, self.rolling_foot, self.geometry,
                 self.swing_clearance_m, self.stance_force_min_n, self.min_knee_height_m, self.constrained_friction,
-                self.landing_knee_height_m)
+                self.landing_knee_height_m, self.pitch_takeoff_max_rad)
 
     def updated(self, **changes) -> "JumpOptions":
         return replace(self, **changes)
 
 
 TRANSFER_DEFAULTS = {"torque_margin": 0.14, "pitch_touchdown_max_rad": 0.17, "min_trunk_height_m": 0.10,
-                     "geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.01, "clearance_m": 0.05,
-                     "d_min_feet_m": 0.08, "stance_force_min_n": 30.0, "rolling_foot": True,
-                     "constrained_friction": True, "landing_knee_height_m": 0.12,
+                     "geometry": "parts", "mu_takeoff": 0.5, "swing_clearance_m": 0.01, "clearance_m": 0.03,
+                     "d_min_feet_m": 0.05, "stance_force_min_n": 30.0, "rolling_foot": True,
+                     "min_knee_height_m": 0.08, "landing_knee_height_m": 0.12,
                      "intervals": (12, 15, 20, 12), "continuation": True}
-"""The transfer options measured best in MuJoCo on the paper's case with the controller of
-:mod:`jumpnav.control.jump_controller` (balance landing, abad feed-forward; docs/jump_control.md):
-torque margin, pitch at touchdown, trunk height, every robot part 5 cm from each bar (8 cm from
-the sill), take-off friction 0.35 for the contact-constrained forces at every node and interval
-midpoint (not only for the nodes' force variables), free feet 1 cm off the floor at once, every
-contact foot loaded with at least 30 N (lumped) until its lift-off, knees 12 cm above the floor
-in the landing, the rolling foot, 20 flight intervals. Robustness of the paper's case, 100 trials,
-with the session-5 controller and the elliptic friction cone (docs/jump_control.md, "Session 5"):
-90 %, 94 %, 90 % (seeds 0, 1, 2) against 42 % for :data:`BOX_TRANSFER_DEFAULTS`; on MuJoCo's
-pyramidal cone 56 % (the session-4 controller there: 79 %). Cold solve ~50-100 s on this 2-core
-machine (20-25 s before the constrained forces, which add ~400 variables)."""
+"""The transfer options: the set that jumps best in MuJoCo with the controller of
+:mod:`jumpnav.control.jump_controller` (docs/jump_control.md). Torque margin, pitch at
+touchdown, trunk height; every robot part (trunk with payload, each leg link) 3 cm from each
+bar and the feet and shanks 5 cm from the sill; the paper's take-off friction 0.5; free feet
+1 cm off the floor at once; every contact foot loaded with at least 30 N (lumped) until its
+lift-off; the knees, which point backward, 8 cm above the floor in the take-off and 12 cm in the
+landing; the rolling foot; 20 flight intervals; a cold solve continued from the paper's
+formulation (:func:`jumpnav.jump.optimize.continuation_options`)."""
 
 
 LOW_FRICTION_CHANGES = {"geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.01, "clearance_m": 0.05,

@@ -248,6 +248,9 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
         if i == 1:  # eq. (10d): standing at rest
             qlb[:, 0] = qub[:, 0] = q_stand
             qdlb[:, 0] = qdub[:, 0] = 0.0
+        if ph.takeoff:  # pitch_takeoff_max_rad: no deep bow or rear-up on the ground
+            qlb[2, 1:] = np.maximum(qlb[2, 1:], -opt.pitch_takeoff_max_rad)
+            qub[2, 1:] = np.minimum(qub[2, 1:], opt.pitch_takeoff_max_rad)
         if i == 4:
             # pitch_touchdown_max_rad: touch down and stay nearly level
             qlb[2, :] = np.maximum(qlb[2, :], -opt.pitch_touchdown_max_rad)
