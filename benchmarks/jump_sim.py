@@ -4,7 +4,7 @@
 
 For each case (the paper's 0.13 m sill with the 2.25 kg payload, a 0.24 m sill without it,
 and 0.30 m without it), the jump is optimized (``jumpnav.jump.optimize_jump`` with
-``transfer_options()``, or ``high_sill_options()`` for the sills without payload), simulated with the 1 kHz controller under the torque limits, and
+``transfer_options()``), simulated with the 1 kHz controller under the torque limits, and
 measured: cleared, window contacts, landed upright, bar clearance, tracking. The paper's case
 then runs the robustness trials (two seeds, and the previous option set as a peer), and a
 deliberately too-weak feed-forward (tau_des x 0.5) as a negative control.
@@ -32,7 +32,7 @@ import numpy as np
 from jumpnav.control.jump_gains import JumpGains, paper_gains
 from jumpnav.control.jump_reference import load_reference
 from jumpnav.jump.optimize import optimize_jump
-from jumpnav.jump.options import box_transfer_options, high_sill_options, transfer_options
+from jumpnav.jump.options import JumpOptions, box_transfer_options, transfer_options
 from jumpnav.jump.trajectory import save_npz
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import load_params
@@ -40,10 +40,12 @@ from jumpnav.sim.jump_robustness import run_robustness
 from jumpnav.sim.jump_sim import JumpPerturbation, JumpSimConfig, simulate_jump
 
 CASES = (("paper: 0.13 m sill, 2.25 kg", 0.13, 0.60, 2.25, transfer_options),
-         ("0.24 m sill, no payload (`high_sill_options()`)", 0.24, 0.60, 0.0, high_sill_options),
-         ("0.30 m sill, no payload (aim, `high_sill_options()`)", 0.30, 0.60, 0.0, high_sill_options))
+         ("0.24 m sill, no payload", 0.24, 0.60, 0.0, transfer_options),
+         ("0.30 m sill, no payload (aim)", 0.30, 0.60, 0.0, transfer_options))
 OUT = Path(__file__).resolve().parent / "results" / "jump_sim.md"
 SPEED_RUNS = 5
+UNTUNED_SEED = 11
+"""A robustness seed never used while tuning the option set or the controller."""
 
 
 def bare_physics_cpu_s(scene, sim_time_s: float) -> float:
@@ -108,9 +110,10 @@ def main() -> None:
         details[label] = r.to_dict()
         if sill == 0.13:
             paper_ref, paper_params = ref, params
-    lines = ["# Jump execution in MuJoCo (issue 4)", "",
+    lines = ["# Jump execution in MuJoCo", "",
              f"Machine: {platform.machine()}, Python {platform.python_version()}, MuJoCo {mujoco.__version__}; "
-             "one process, 1 kHz controller in Python, 0.5 ms physics step, TorqueLimiter every step.", "",
+             "one process, 1 kHz controller in Python, 0.5 ms physics step, TorqueLimiter every step; "
+             "the robot in MIT's joint convention (knees behind the hips).", "",
              "| case | optimized (time) | cleared | window contacts | upright | min bar clearance [cm] | "
              "max joint error [rad] | torque saturated [% steps] | real time (CPU, best of 5) | loop / bare MuJoCo |",
              "|---|---|---|---|---|---|---|---|---|---|"]
@@ -140,25 +143,30 @@ def main() -> None:
         lines += ["", "## Robustness (paper's case)", "",
                   "Each trial: trunk and payload mass x U(0.9, 1.1), payload moved U(+-2 cm) x, U(+-1 cm) y, "
                   "friction U(0.4, 1.0), motor strength U(0.9, 1.1), control latency U(0, 2 ms), touchdown "
-                  "timing U(+-20 ms) via the landing ground height. The peer: the plan of the previous transfer "
-                  "options (box geometry, take-off friction 0.5) with the same controller. The last row: the same "
-                  "plan and controller in a scene with MuJoCo's default pyramidal friction cone instead of the "
-                  "elliptic (Coulomb) one of every jumpnav scene.", "",
+                  "timing U(+-20 ms) via the landing ground height. The option set was tuned on seed 0 "
+                  f"(30 trials); seed {UNTUNED_SEED} was never used for tuning. The peers: the plans of the "
+                  "paper's formulation and of `box_transfer_options()` (the paper's one bounding box with "
+                  "margins) with the same controller.", "",
                   "| plan | seed | trials | success | friction 0.4-0.5 | 0.5-0.6 | 0.6-0.7 | 0.7-0.8 | 0.8-0.9 | "
                   "0.9-1.0 | failure reasons (trials) | time |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-        peer = optimize_jump(paper_params, Window(0.13, 0.60), box_transfer_options())
-        d = tmp / "peer"
-        d.mkdir()
-        save_npz(peer.trajectory, d / "trajectory.npz")
-        peer_ref = load_reference(d, paper_params)
-        pyramid = JumpSimConfig(friction_cone="pyramidal")
-        for name, ref_, seed, cfg in (("`transfer_options()`", paper_ref, args.seed, None),
-                                      ("`transfer_options()`", paper_ref, args.seed + 1, None),
-                                      ("`transfer_options()`", paper_ref, args.seed + 2, None),
-                                      ("previous set (peer)", peer_ref, args.seed, None),
-                                      ("`transfer_options()`, pyramidal cone", paper_ref, args.seed, pyramid)):
+        runs = [("`transfer_options()`", paper_ref, args.seed), ("`transfer_options()`", paper_ref, args.seed + 1),
+                ("`transfer_options()`", paper_ref, args.seed + 2),
+                ("`transfer_options()`, seed never used for tuning", paper_ref, UNTUNED_SEED)]
+        for peer_name, peer_options in (("paper's formulation `JumpOptions()` (peer)", JumpOptions()),
+                                        ("box set `box_transfer_options()` (peer)", box_transfer_options())):
+            try:
+                peer = optimize_jump(paper_params, Window(0.13, 0.60), peer_options)
+            except Exception as e:  # an unsolvable peer is a row of the table, not a crash
+                lines.append(f"| {peer_name} | - | - | optimizer failed: {str(e).splitlines()[0][:90]} |"
+                             + " - |" * 8)
+                continue
+            d = tmp / f"peer_{len(runs)}"
+            d.mkdir()
+            save_npz(peer.trajectory, d / "trajectory.npz")
+            runs.append((peer_name, load_reference(d, paper_params), args.seed))
+        for name, ref_, seed in runs:
             t0 = time.perf_counter()
-            rep = run_robustness(paper_params, ref_, trials=args.trials, seed=seed, config=cfg)
+            rep = run_robustness(paper_params, ref_, trials=args.trials, seed=seed)
             rob_s = time.perf_counter() - t0
             lines.append(f"| {name} | {seed} | {rep.trials} | **{100 * rep.success_rate:.0f} %** | "
                          + " | ".join(friction_bins(rep)) + " | "

@@ -59,16 +59,15 @@ def test_optimize_writes_every_file(tmp_path, capsys):
 
 
 def test_option_sets_of_the_command_line():
-    """--transfer is TRANSFER_DEFAULTS, --high-sill adds HIGH_SILL_CHANGES, an explicit flag wins."""
+    """--transfer is TRANSFER_DEFAULTS, an explicit flag wins."""
     import argparse
 
     from jumpnav.cli.jump import add_solver_args, jump_options
-    from jumpnav.jump.options import high_sill_options, transfer_options
+    from jumpnav.jump.options import transfer_options
 
     p = argparse.ArgumentParser()
     add_solver_args(p)
     assert jump_options(p.parse_args(["--transfer"])) == transfer_options()
-    assert jump_options(p.parse_args(["--high-sill"])) == high_sill_options()
-    o = jump_options(p.parse_args(["--high-sill", "--torque-margin", "0.05"]))
-    assert o.mu_takeoff == 0.5 and not o.constrained_friction and o.torque_margin == 0.05
-    assert jump_options(p.parse_args([])).mu_takeoff != 0.35
+    o = jump_options(p.parse_args(["--transfer", "--torque-margin", "0.05"]))
+    assert o.torque_margin == 0.05 and o.min_knee_height_m == transfer_options().min_knee_height_m
+    assert jump_options(p.parse_args([])) == jump_options(p.parse_args(["--max-iter", "1500"]))

@@ -58,14 +58,11 @@ def add_solver_args(p: argparse.ArgumentParser) -> None:
 
     p.add_argument("--transfer", action="store_true",
                    help=f"plan for the 3D robot in MuJoCo: every part {100 * T['clearance_m']:g} cm from the bars "
-                        f"({100 * T['d_min_feet_m']:g} cm from the sill), take-off friction {T['mu_takeoff']:g} for the "
-                        f"contact-constrained forces, torque margin {100 * T['torque_margin']:g} %%, |pitch| <= "
+                        f"({100 * T['d_min_feet_m']:g} cm from the sill), take-off friction {T['mu_takeoff']:g}, "
+                        f"knees {100 * T['min_knee_height_m']:g} cm off the floor, torque margin "
+                        f"{100 * T['torque_margin']:g} %%, |pitch| <= "
                         f"{T['pitch_touchdown_max_rad']:g} rad at touchdown, trunk >= {100 * T['min_trunk_height_m']:g} "
                         "cm above the floor, rolling foot (jumpnav.jump.options.transfer_options)")
-    p.add_argument("--high-sill", action="store_true",
-                   help="--transfer with the paper's take-off friction 0.5 on the nodes only "
-                        "(jumpnav.jump.options.high_sill_options): solves the 0.24 m and 0.30 m sills without "
-                        "payload, which --transfer does not")
     p.add_argument("--torque-margin", type=finite_nonneg, default=None, metavar="F",
                    help=f"fraction of the torque limits the plan leaves for feedback (default 0; --transfer: "
                         f"{T['torque_margin']:g})")
@@ -75,11 +72,9 @@ def add_solver_args(p: argparse.ArgumentParser) -> None:
 
 
 def jump_options(args):
-    from jumpnav.jump.options import HIGH_SILL_CHANGES, TRANSFER_DEFAULTS, JumpOptions
+    from jumpnav.jump.options import TRANSFER_DEFAULTS, JumpOptions
 
-    kw = dict(TRANSFER_DEFAULTS) if getattr(args, "transfer", False) or getattr(args, "high_sill", False) else {}
-    if getattr(args, "high_sill", False):
-        kw.update(HIGH_SILL_CHANGES)
+    kw = dict(TRANSFER_DEFAULTS) if getattr(args, "transfer", False) else {}
     if getattr(args, "clearance", None) is not None:
         kw["clearance_m"] = args.clearance
     if getattr(args, "max_iter", None) is not None:

@@ -233,6 +233,8 @@ class JumpController:
         self._t0 = float(t0_s)
         self._last_k = 0
         self._balancing = False
+        self._ran_out = False
+        self._ran_out_at: float | None = None
         self._hold = None
         self._settled_since: float | None = None
         self._start_pose: tuple[float, float, float] | None = None
@@ -453,11 +455,12 @@ class JumpController:
                 return None
             yaw = self._start_pose[2]
             v = data.qvel[self._root_dof:self._root_dof + 2]
-            speed = float(v[0] * math.cos(yaw) + v[1] * math.sin(yaw))
+            speed = min(float(v[0] * math.cos(yaw) + v[1] * math.sin(yaw)), self._walk.s.limits.vx_forward_m_s)
             self._runout = (t, speed) if speed > g.runout_speed_m_s else False
             if self._runout:
                 self._walk.run_on(speed)
                 self._ran_out = True
+                self._ran_out_at = speed
         if not self._runout:
             return None
         t0, v0 = self._runout
@@ -551,6 +554,11 @@ class JumpController:
     def phase_at(self, t_s: float) -> str:
         """Stage at time ``t_s``."""
         return STAGES[int(self._stage[self._index(t_s)])]
+
+    @property
+    def runout_speed_m_s(self) -> float | None:
+        """Forward speed the landing trotted out from (JumpGains.runout_*), None if it did not."""
+        return self._ran_out_at if self._ran_out else None
 
     @property
     def balancing(self) -> bool:

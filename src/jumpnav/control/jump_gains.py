@@ -171,7 +171,7 @@ class JumpGains:
     handover_after_s: float = 0.2
     runout_speed_m_s: float = 0.5
     runout_decel_m_s2: float = 1.5
-    runout_after_s: float = 0.05
+    runout_after_s: float = 0.15
 
     def __post_init__(self):
         for name in ("all_feet", "rear_feet", "flight", "landing_start", "landing_end", "stand"):

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from jumpnav.errors import ParameterError
+from jumpnav.robot.leg import link_angles
 from jumpnav.robot.params import GRAVITY_M_S2, LEGS, RobotParams, inertia_matrix, leg_signs, mirror_inertia_y, physical_inertia
 
 NX = 13
@@ -65,7 +66,7 @@ def _parts(params: RobotParams):
         m = p.mass_kg
         yield m, np.array(params.payload_center_m()), np.diag([m * (sy**2 + sz**2) / 12, m * (sx**2 + sz**2) / 12,
                                                               m * (sx**2 + sy**2) / 12]), True
-    q1, q2 = params.stance.hip_rad, params.stance.knee_rad
+    a1, a2 = link_angles(0.0, params.stance.hip_rad, params.stance.knee_rad)  # thigh, shank pitch about +y
     for leg in LEGS:
         sxl, syl = leg_signs(leg)
         mirror = np.array([1.0, syl, 1.0])
@@ -76,15 +77,14 @@ def _parts(params: RobotParams):
 
         abad = np.array(g.abad_location_m) * [sxl, syl, 1.0]
         hip = abad + np.array(g.hip_location_m) * mirror
-        knee = hip + _ry(q1) @ np.array([0.0, 0.0, -g.hip.length_m])
+        knee = hip + _ry(a1) @ np.array([0.0, 0.0, -g.hip.length_m])
         yield g.abad.mass_kg, abad + np.array(g.abad.com_m) * mirror, six(g.abad), True
-        yield g.hip.mass_kg, hip + _ry(q1) @ (np.array(g.hip.com_m) * mirror), _ry(q1) @ six(g.hip) @ _ry(q1).T, False
-        yield g.knee.mass_kg, knee + _ry(q1 + q2) @ (np.array(g.knee.com_m) * mirror), \
-            _ry(q1 + q2) @ six(g.knee) @ _ry(q1 + q2).T, False
+        yield g.hip.mass_kg, hip + _ry(a1) @ (np.array(g.hip.com_m) * mirror), _ry(a1) @ six(g.hip) @ _ry(a1).T, False
+        yield g.knee.mass_kg, knee + _ry(a2) @ (np.array(g.knee.com_m) * mirror), _ry(a2) @ six(g.knee) @ _ry(a2).T, False
         cross, spin = r.inertia_cross_kgm2, r.inertia_spin_kgm2
         yield r.mass_kg, np.array(g.abad_rotor_location_m) * [sxl, syl, 1.0], np.diag([spin, cross, cross]), True
         yield r.mass_kg, abad + np.array(g.hip_rotor_location_m) * mirror, np.diag([cross, spin, cross]), True
-        yield r.mass_kg, hip + _ry(q1) @ (np.array(g.knee_rotor_location_m) * mirror), np.diag([cross, spin, cross]), False
+        yield r.mass_kg, hip + _ry(a1) @ (np.array(g.knee_rotor_location_m) * mirror), np.diag([cross, spin, cross]), False
 
 
 INERTIA_MODELS = ("trunk", "composite")

@@ -231,19 +231,21 @@ class JumpOptions:
         return replace(self, **changes)
 
 
-TRANSFER_DEFAULTS = {"torque_margin": 0.14, "pitch_touchdown_max_rad": 0.17, "min_trunk_height_m": 0.10,
-                     "geometry": "parts", "mu_takeoff": 0.5, "swing_clearance_m": 0.01, "clearance_m": 0.03,
-                     "d_min_feet_m": 0.05, "stance_force_min_n": 30.0, "rolling_foot": True,
-                     "min_knee_height_m": 0.08, "landing_knee_height_m": 0.12,
-                     "intervals": (12, 15, 20, 12), "continuation": True}
+TRANSFER_DEFAULTS = {"torque_margin": 0.14, "pitch_touchdown_max_rad": 0.17, "pitch_takeoff_max_rad": 0.45,
+                     "min_trunk_height_m": 0.10, "geometry": "parts", "mu_takeoff": 0.5,
+                     "swing_clearance_m": 0.01, "clearance_m": 0.03, "d_min_feet_m": 0.05,
+                     "stance_force_min_n": 10.0, "rolling_foot": True, "min_knee_height_m": 0.10,
+                     "landing_knee_height_m": 0.12, "intervals": (12, 15, 20, 12), "continuation": True,
+                     "weights": CostWeights(qd=1e-2)}
 """The transfer options: the set that jumps best in MuJoCo with the controller of
-:mod:`jumpnav.control.jump_controller` (docs/jump_control.md). Torque margin, pitch at
-touchdown, trunk height; every robot part (trunk with payload, each leg link) 3 cm from each
-bar and the feet and shanks 5 cm from the sill; the paper's take-off friction 0.5; free feet
-1 cm off the floor at once; every contact foot loaded with at least 30 N (lumped) until its
-lift-off; the knees, which point backward, 8 cm above the floor in the take-off and 12 cm in the
-landing; the rolling foot; 20 flight intervals; a cold solve continued from the paper's
-formulation (:func:`jumpnav.jump.optimize.continuation_options`)."""
+:mod:`jumpnav.control.jump_controller` (docs/jump_control.md). Torque margin, pitch within
+10 deg at touchdown and 26 deg on the ground before the lift-off, trunk height; every robot part
+(trunk with payload, each leg link) 3 cm from each bar and the feet and shanks 5 cm from the
+sill; the paper's take-off friction 0.5; free feet 1 cm off the floor at once; every contact
+foot loaded with at least 10 N (lumped) until its lift-off; the knees, which point backward,
+10 cm above the floor in the take-off and 12 cm in the landing; the rolling foot; 20 flight
+intervals; a ten times heavier cost on joint and trunk speeds than the paper's; a cold solve
+continued from the paper's formulation (:func:`jumpnav.jump.optimize.continuation_options`)."""
 
 
 LOW_FRICTION_CHANGES = {"geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.01, "clearance_m": 0.05,
@@ -275,20 +277,6 @@ BOX_TRANSFER_DEFAULTS = {"torque_margin": 0.12, "d_min_feet_m": 0.04, "pitch_tou
 margin, a sill margin, the pitch at touchdown and the trunk height. Paper's case robustness
 42 % (100 trials, seed 0, session 5) against :data:`TRANSFER_DEFAULTS`' 90 %, but it solves windows the
 parts geometry does not (the navigation's jump library falls back to it)."""
-
-
-HIGH_SILL_CHANGES = {"mu_takeoff": 0.5, "constrained_friction": False}
-"""Changes to :data:`TRANSFER_DEFAULTS` for the high sills without payload: the paper's take-off
-friction 0.5, and the cone on the nodes' force variables only. With the constrained forces and
-0.35 neither 0.24 m nor 0.30 m (head 0.60 m) converges (IPOPT's CPU limit, 400 s tried).
-Measured (this machine, MuJoCo with the default controller): 0.24 m solves in 28 s and passes
-the check, and clears with no contact at friction 0.5-1.0 (not 0.4); 0.30 m solves in 15 s,
-passes the check and clears at friction 0.6-1.0 (a rear thigh brushes the head bar at 0.5)."""
-
-
-def high_sill_options(**changes) -> JumpOptions:
-    """:func:`transfer_options` with :data:`HIGH_SILL_CHANGES` (and ``changes``)."""
-    return transfer_options(**{**HIGH_SILL_CHANGES, **changes})
 
 
 def box_transfer_options(**changes) -> JumpOptions:

@@ -69,7 +69,7 @@ def external_window_scene(params: RobotParams, robot: mujoco.MjSpec, naming: Rob
     if trunk is None:
         raise ModelError(f"the robot model has no body {naming.trunk!r}")
     _name_feet(robot, naming)
-    for g in robot.geoms:
+    for g in _collision_geoms(robot):
         g.contype, g.conaffinity = ROBOT_CONTYPE, ROBOT_CONAFFINITY
         g.solref = [CONTACT_TIMECONST_S, 1.0]
         g.friction = [1.0, 0.005, 0.0001]
@@ -90,15 +90,20 @@ def external_window_scene(params: RobotParams, robot: mujoco.MjSpec, naming: Rob
     return scene_from_model(world.compile(), obstacles_m, naming=prefixed)
 
 
+def _collision_geoms(robot: mujoco.MjSpec) -> list:
+    """The geoms that collide (a URDF's visual geoms come in with contype = conaffinity = 0)."""
+    return [g for g in robot.geoms if g.contype or g.conaffinity]
+
+
 def _name_feet(robot: mujoco.MjSpec, naming: RobotNaming) -> None:
     """Give each foot geom its name in ``naming.feet``: a geom of that name, or else the one
-    geom of the body of that name."""
+    collision geom of the body of that name."""
     names = {g.name for g in robot.geoms}
     for foot in naming.feet:
         if foot in names:
             continue
         body = robot.body(foot)
-        geoms = [] if body is None else [g for g in robot.geoms if g.parent.name == foot]
+        geoms = [] if body is None else [g for g in _collision_geoms(robot) if g.parent.name == foot]
         if len(geoms) != 1:
             raise ModelError(f"no foot geom {foot!r} in the robot model (nor a body of that name with one geom)")
         geoms[0].name = foot

@@ -87,7 +87,8 @@ class JumpSimConfig:
 
     Attributes:
         stand_s: standing still before the controller starts [s].
-        after_s: simulated time after the controller's stand pose is reached [s].
+        after_s: simulated time after the controller's timeline ends [s]: long enough for a
+            landing that trots out (JumpGains.runout_*) to stop and stand still.
         window_width_m: opening width of the window along y [m].
         friction_cone: MuJoCo's friction cone of the scene, "elliptic" (the default of every
             jumpnav scene) or "pyramidal" (MuJoCo's own default), to measure how much a result
@@ -95,7 +96,7 @@ class JumpSimConfig:
     """
 
     stand_s: float = 0.3
-    after_s: float = 0.6
+    after_s: float = 1.0
     window_width_m: float = 0.6
     friction_cone: str = FRICTION_CONE
 
@@ -154,6 +155,7 @@ class JumpSimResult:
         planned_liftoff_s, planned_touchdown_s: the plan's [s].
         landing_switch_s: when the controller's balance landing took over, from the
             trajectory's start [s] (None: a joint-space landing, or not reached).
+        runout_speed_m_s: forward speed the landing trotted out from (None: it stood at once).
         max_roll_deg, max_pitch_deg: largest |roll|, |pitch| after touchdown [deg].
         wall_time_s, cpu_time_s, sim_time_s: cost of the simulation loop (wall clock and this
             process's CPU time, which other programs on the machine do not inflate) and the
@@ -177,6 +179,7 @@ class JumpSimResult:
     planned_liftoff_s: float
     planned_touchdown_s: float
     landing_switch_s: float | None
+    runout_speed_m_s: float | None
     max_roll_deg: float
     max_pitch_deg: float
     body_ground_contacts: int
@@ -489,6 +492,7 @@ def _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_do
         planned_liftoff_s=float(r.flight_start_s),
         planned_touchdown_s=float(planned_td),
         landing_switch_s=None if ctrl.touchdown_s is None else float(ctrl.touchdown_s - ctrl.jump_start_s),
+        runout_speed_m_s=ctrl.runout_speed_m_s,
         max_roll_deg=max_roll,
         max_pitch_deg=max_pitch,
         body_ground_contacts=int(body_ground),
