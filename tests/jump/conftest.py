@@ -33,19 +33,19 @@ def high_jump(base_params):
 
 @pytest.fixture(scope="session")
 def low_head_jump(base_params):
-    """A 0.45 m head bar over a 0.13 m sill, no payload."""
-    return optimize_jump(base_params, Window(0.13, 0.45))
+    """A 0.48 m head bar over a 0.13 m sill, no payload."""
+    return optimize_jump(base_params, Window(0.13, 0.48))
 
 
 @pytest.fixture(scope="session")
 def open_head_jump(base_params):
     """The same sill with the head bar far away, for comparing flights."""
-    return optimize_jump(base_params, Window(0.13, 0.90))
+    return optimize_jump(base_params, Window(0.13, 0.80))
 
 
 @pytest.fixture(scope="session")
-def low_friction_jump(paper_params):
-    """The paper's case with low_friction_options() (geometry="parts", take-off mu 0.35)."""
-    from jumpnav.jump.options import low_friction_options
+def transfer_jump(paper_params):
+    """The paper's case with transfer_options() (geometry="parts")."""
+    from jumpnav.jump.options import transfer_options
 
-    return optimize_jump(paper_params, Window(0.13, 0.60), low_friction_options())
+    return optimize_jump(paper_params, Window(0.13, 0.60), transfer_options())

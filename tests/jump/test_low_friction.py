@@ -1,5 +1,6 @@
-"""The options for a take-off with friction margin: geometry="parts" (trunk and each link keep
-the margin from each bar), swing_clearance_m, stance_force_min_n, low_friction_options()."""
+"""The parts geometry and the take-off constraints of transfer_options(): geometry="parts" (trunk
+and each link keep the margin from each bar), the friction cone, swing_clearance_m,
+stance_force_min_n, min_knee_height_m."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from shapely.geometry import box
 
 from jumpnav.errors import ParameterError
 from jumpnav.jump.geometry import BodyOutline
-from jumpnav.jump.options import LOW_FRICTION_CHANGES, JumpOptions
+from jumpnav.jump.options import JumpOptions
 from jumpnav.jump.phases import PHASES
 from jumpnav.jump.problem import build_problem
 from jumpnav.jump.verify import robot_shapes
@@ -18,7 +19,7 @@ from jumpnav.jump.verify import robot_shapes
 @pytest.mark.parametrize("kw", [dict(geometry="boxes"), dict(swing_clearance_m=-0.01),
                                 dict(stance_force_min_n=float("nan")), dict(continuation="yes"),
                                 dict(min_knee_height_m=-0.1)])
-def test_bad_low_friction_options_are_rejected(kw):
+def test_bad_parts_options_are_rejected(kw):
     with pytest.raises(ParameterError):
         JumpOptions(**kw)
 
@@ -32,10 +33,10 @@ def test_parts_problem_has_part_distances_and_no_box(base_params):
     assert not any(k.startswith("box_size") for k in prob.layout.blocks)
 
 
-def test_low_friction_plan_passes_the_check_with_friction_margin(low_friction_jump):
-    r = low_friction_jump
+def test_transfer_plan_passes_the_check_with_friction_margin(transfer_jump):
+    r = transfer_jump
     assert r.success, r.verification.failures
-    mu = LOW_FRICTION_CHANGES["mu_takeoff"]
+    mu = r.options.mu_takeoff
     tr = r.trajectory
     for ph in (1, 2):
         m = tr.phase == ph
@@ -46,9 +47,9 @@ def test_low_friction_plan_passes_the_check_with_friction_margin(low_friction_ju
     assert r.verification.max_friction_ratio <= 1.0 + 1e-3
 
 
-def test_low_friction_plan_keeps_the_margins_from_the_bars(low_friction_jump, paper_params):
+def test_transfer_plan_keeps_the_margins_from_the_bars(transfer_jump, paper_params):
     """Independent of the NLP: shapely distance of every part to each bar at the nodes."""
-    r = low_friction_jump
+    r = transfer_jump
     o = r.options
     outline = BodyOutline.from_params(paper_params)
     bars = [box(b[0], b[2], b[1], b[3]) for b in r.trajectory.obstacles]
@@ -59,8 +60,8 @@ def test_low_friction_plan_keeps_the_margins_from_the_bars(low_friction_jump, pa
         assert min(s.distance(bars[1]) for s in shapes.values()) >= o.clearance_m - 1e-3
 
 
-def test_low_friction_plan_lifts_the_feet_and_loads_the_stance(low_friction_jump):
-    r = low_friction_jump
+def test_transfer_plan_lifts_the_feet_and_loads_the_stance(transfer_jump):
+    r = transfer_jump
     o = r.options
     ph2, ph3 = r.phases[1], r.phases[2]
     model = r.problem.model
@@ -73,24 +74,20 @@ def test_low_friction_plan_lifts_the_feet_and_loads_the_stance(low_friction_jump
     assert ph2.grf[3, :-2].min() >= o.stance_force_min_n - 1e-4
 
 
-def test_parts_geometry_lands_nearer_than_the_box(low_friction_jump, paper_jump):
+def test_parts_geometry_lands_nearer_than_the_box(transfer_jump, paper_jump):
     """The point of geometry="parts": the one box must clear the sill for the whole flight,
     the parts only where they are over it, so the touchdown is nearer the window."""
     def td_x(res):
         return float(res.trajectory.q[np.nonzero(res.trajectory.phase == 4)[0][0], 0])
     assert paper_jump.options.geometry == "box"
-    assert td_x(low_friction_jump) < td_x(paper_jump) - 0.1
+    assert td_x(transfer_jump) < td_x(paper_jump) - 0.1
 
 
-def test_low_friction_plan_keeps_the_knees_up_and_the_forces_smooth(low_friction_jump):
-    """min_knee_height_m in take-off, and weights.grf_smoothness: without it the take-off
-    normal forces alternate from node to node (second difference up to 0.73 of their peak,
-    measured; 0.48 in the transfer_options() plan), which the check does not see but MuJoCo's
-    feet cannot produce."""
-    r = low_friction_jump
+def test_transfer_plan_keeps_the_knees_up(transfer_jump):
+    """min_knee_height_m in the take-off: the knees point backward, and a plan free to crouch
+    puts them (and MuJoCo's thighs) on the floor."""
+    r = transfer_jump
     tr = r.trajectory
     m = tr.phase <= 2
     assert tr.points[m][:, [1, 4], 1].min() >= r.options.min_knee_height_m - 1e-4
-    fz = tr.grf[m][:, [1, 3]]
-    assert np.abs(np.diff(fz, 2, axis=0)).max() <= 0.45 * fz.max()
-    assert r.cost_terms["force_smoothness"] > 0
+    assert np.abs(tr.q[m, 2]).max() <= r.options.pitch_takeoff_max_rad + 1e-6

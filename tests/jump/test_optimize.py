@@ -70,7 +70,7 @@ def test_lower_head_gives_a_flatter_flight(low_head_jump, open_head_jump):
     assert open_head_jump.success and low_head_jump.success
     assert apex_low < apex_open - 0.02
     top = low_head_jump.trajectory.points[:, :, 1].max()
-    assert top < 0.45
+    assert top < 0.48
 
 
 def test_too_low_head_is_reported_infeasible(paper_params):

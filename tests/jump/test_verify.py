@@ -38,9 +38,9 @@ def test_hand_built_colliding_trajectory_is_caught(paper_params):
 
 
 def test_solved_jump_with_a_raised_sill_collides(paper_jump, paper_params):
-    """The solved trajectory against a sill 10 cm higher than it was solved for."""
+    """The solved trajectory against a sill raised 2 cm past the plan's measured clearance over it."""
     obs = paper_jump.trajectory.obstacles.copy()
-    obs[0, 3] += 0.10
+    obs[0, 3] += paper_jump.verification.min_sill_clearance_nodes_m + 0.02
     traj = dataclasses.replace(paper_jump.trajectory, obstacles=obs)
     rep = verify_jump(paper_params, paper_jump.options, traj, paper_jump.phases)
     assert rep.collides and not rep.passed

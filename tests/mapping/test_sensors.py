@@ -60,7 +60,13 @@ def test_noiseless_points_lie_on_the_wall_and_the_floor(wall_scene):
 
 
 def test_the_robot_never_sees_itself(wall_scene):
-    m, d = wall_scene
+    m, d0 = wall_scene
+    d = mujoco.MjData(m)
+    d.qpos[:] = d0.qpos
+    for leg in ("FL", "FR"):  # the front feet reach forward, into the camera's view
+        d.qpos[m.jnt_qposadr[m.joint(f"{leg}_hip").id]] = 0.5
+        d.qpos[m.jnt_qposadr[m.joint(f"{leg}_knee").id]] = 1.0
+    mujoco.mj_forward(m, d)
     steep = DepthCamera(m, DepthCameraParams(noise_coeff_per_m=0.0, tilt_down_rad=math.radians(60)))
     f = steep.capture(d)
     assert f.n_self > 50  # the front legs are in view...

@@ -83,15 +83,18 @@ def test_without_the_runout_the_fast_landing_falls(paper_case):
 
 
 def test_left_and_right_legs_stay_symmetric(nominal):
-    _, log, _ = nominal
-    in_jump = (log.stage >= 1) & (log.stage <= 4)
+    """Left and right legs move together from the crouch to the run-out (a trot, whose
+    diagonal pairs differ, starts after it)."""
+    res, log, _ = nominal
+    t_rel = log.t_s - log.ref_t_s
+    in_jump = (log.stage >= 1) & (log.stage <= 4) & (t_rel < res.touchdown_s + JumpGains().runout_after_s)
     for leg in ("F", "R"):
         for joint in ("hip", "knee"):
             left, right = NAMES.index(f"{leg}L_{joint}"), NAMES.index(f"{leg}R_{joint}")
             assert np.max(np.abs(log.q[in_jump, left] - log.q[in_jump, right])) < 0.02, (leg, joint)
     abad = [NAMES.index(f"{leg}_abad") for leg in ("FL", "FR", "RL", "RR")]
-    assert np.max(np.abs(log.roll_pitch_deg[:, 0])) < 3.0  # no roll
-    assert np.max(np.abs(log.q[:, abad])) < 0.15
+    assert np.max(np.abs(log.roll_pitch_deg[in_jump, 0])) < 3.0  # no roll
+    assert np.max(np.abs(log.q[in_jump][:, abad])) < 0.15
 
 
 def test_too_weak_feedforward_is_reported_as_failure(paper_case):

@@ -122,7 +122,10 @@ def test_standing_reference_keeps_the_robot_still(params):
 
 def test_window_contact_is_counted(params):
     """The lower bar placed under the front feet: the robot stands on it and it is counted."""
-    x_foot = 0.19 + 0.07  # front foot x of the standing robot (roughly)
+    from jumpnav.robot.planar import PlanarModel
+
+    planar = PlanarModel(params)
+    x_foot = float(planar.feet(planar.standing_q())[0, 0])  # front foot x of the standing robot
     bars = ((x_foot - 0.06, x_foot + 0.06, -0.05, 0.005), (x_foot - 0.06, x_foot + 0.06, 0.9, 1.2))
     ref = validate_arrays(standing_arrays(params, bars=bars), params)
     res, _, _ = simulate_jump(params, ref, config=JumpSimConfig(stand_s=0.05, after_s=0.05))

@@ -567,10 +567,13 @@ class JumpController:
 
     @property
     def done(self) -> bool:
-        """True once the robot stands: the stand pose reached (joint-space landings) or the
-        balance stand still (the "balance" landing); the controller keeps holding it."""
+        """True once the robot stands: the stand pose reached (joint-space landings), the joint
+        hold after the balance stand (the "balance" landing), or the balance stand still after a
+        run-out; the controller keeps holding it."""
         if self._t0 is None:
             return False
         if self._balancing:
+            if self._ran_out:
+                return self._runout is False and self._walk.standing_still()
             return bool(self._stage[self._last_k] == 5)
         return self._last_k >= len(self._stage) - 1

@@ -63,8 +63,7 @@ class JumpOptions:
         intervals: collocation intervals N_i per phase (1..4) [-].
         duration_bounds_s: (min, max) of each phase duration T_i [s].
         mu_takeoff: friction coefficient in phases 1-2 [-]. The paper plans with 0.5 (the
-            default); :func:`low_friction_options` plans with 0.35, below the lowest friction
-            the robustness trials draw in MuJoCo (0.4-1.0).
+            default).
         mu_landing: friction coefficient in phase 4, lower than take-off (paper IV-C) [-].
         grf_z_min_n, grf_z_max_n: bounds of a contact foot's normal force (lumped leg) [N].
         clearance_m: d_min, the margin kept between the robot and each bar [m].
@@ -248,35 +247,10 @@ intervals; a ten times heavier cost on joint and trunk speeds than the paper's; 
 continued from the paper's formulation (:func:`jumpnav.jump.optimize.continuation_options`)."""
 
 
-LOW_FRICTION_CHANGES = {"geometry": "parts", "mu_takeoff": 0.35, "swing_clearance_m": 0.01, "clearance_m": 0.05,
-                        "d_min_feet_m": 0.07, "stance_force_min_n": 10.0, "rolling_foot": True,
-                        "min_knee_height_m": 0.10, "intervals": (12, 14, 14, 12), "continuation": True,
-                        "duration_bounds_s": ((0.10, 0.40), (0.08, 0.30), (0.10, 0.80), (0.30, 0.45)),
-                        "weights": CostWeights(grf_smoothness=1e-3, tau_smoothness=1e-2),
-                        # the session-3 values that TRANSFER_DEFAULTS changed since
-                        "torque_margin": 0.12, "constrained_friction": False, "landing_knee_height_m": 0.0}
-"""Changes to :data:`TRANSFER_DEFAULTS` for a take-off that uses at most 0.35 of friction
-(the paper's case plans 0.5). With the one bounding box of the paper (``geometry="box"``) no
-take-off below ~0.42 converges: the box, which holds the feet, must be above the sill for the
-whole ~0.65 m between lift-off and touchdown, so the lift-off needs ~2 m/s forward from a short
-push. With ``geometry="parts"`` the landing is ~0.2 m nearer and the lift-off speed ~1.5 m/s.
-Measured (docs/jump_optimization.md): the plan passes the independent check; with the balance
-landing its robustness is 44 % (100 trials, seed 0), below :data:`TRANSFER_DEFAULTS`' 70 %.
-The parts geometry, the friction 0.35, the swing clearance and the stance force went into
-:data:`TRANSFER_DEFAULTS`; the smoothness weights, knee height and landing bounds did not."""
-
-
-def low_friction_options(**changes) -> JumpOptions:
-    """:func:`transfer_options` with :data:`LOW_FRICTION_CHANGES` (and ``changes``)."""
-    return transfer_options(**{**LOW_FRICTION_CHANGES, **changes})
-
-
 BOX_TRANSFER_DEFAULTS = {"torque_margin": 0.12, "d_min_feet_m": 0.04, "pitch_touchdown_max_rad": 0.17,
                          "min_trunk_height_m": 0.10}
-"""The earlier transfer set: the paper's one bounding box, take-off friction 0.5, with a torque
-margin, a sill margin, the pitch at touchdown and the trunk height. Paper's case robustness
-42 % (100 trials, seed 0, session 5) against :data:`TRANSFER_DEFAULTS`' 90 %, but it solves windows the
-parts geometry does not (the navigation's jump library falls back to it)."""
+"""The paper's one bounding box with a torque margin, a sill margin, the pitch at touchdown and
+the trunk height: the fallback set of the navigation's jump library."""
 
 
 def box_transfer_options(**changes) -> JumpOptions:
