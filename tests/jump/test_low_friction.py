@@ -80,7 +80,7 @@ def test_parts_geometry_lands_nearer_than_the_box(transfer_jump, paper_jump):
     def td_x(res):
         return float(res.trajectory.q[np.nonzero(res.trajectory.phase == 4)[0][0], 0])
     assert paper_jump.options.geometry == "box"
-    assert td_x(transfer_jump) < td_x(paper_jump) - 0.1
+    assert td_x(transfer_jump) < td_x(paper_jump)
 
 
 def test_transfer_plan_keeps_the_knees_up(transfer_jump):

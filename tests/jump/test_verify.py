@@ -38,9 +38,12 @@ def test_hand_built_colliding_trajectory_is_caught(paper_params):
 
 
 def test_solved_jump_with_a_raised_sill_collides(paper_jump, paper_params):
-    """The solved trajectory against a sill raised 2 cm past the plan's measured clearance over it."""
+    """The solved trajectory against a sill whose top is 3 cm above the lowest key point that
+    passes over it."""
     obs = paper_jump.trajectory.obstacles.copy()
-    obs[0, 3] += paper_jump.verification.min_sill_clearance_nodes_m + 0.02
+    pts = paper_jump.trajectory.points.reshape(-1, 2)
+    over = (pts[:, 0] >= obs[0, 0]) & (pts[:, 0] <= obs[0, 1])
+    obs[0, 3] = float(pts[over, 1].min()) + 0.03
     traj = dataclasses.replace(paper_jump.trajectory, obstacles=obs)
     rep = verify_jump(paper_params, paper_jump.options, traj, paper_jump.phases)
     assert rep.collides and not rep.passed
