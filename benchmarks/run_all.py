@@ -15,13 +15,18 @@ import benchmarks
 from benchmarks.common import RESULTS
 
 ROOT = Path(__file__).resolve().parent.parent
-ORDER = ("robot_model", "jump_opt", "jump_sim", "walking", "mapping", "planning", "navigation")
+ORDER = ("robot_model", "urdf_playback", "jump_opt", "jump_sim", "walking", "mapping", "planning", "navigation")
 HEADER = """# Benchmarks
 
 Speed and capacity figures of jumpnav, each measured by a script in `benchmarks/` and, where a
 peer exists, given as a ratio against that peer measured in the same run (these machines are
 noisy; absolute times drift). Regenerate with `make bench` (or `python -m benchmarks.<area>`
 for one area, then `python -m benchmarks.run_all --assemble`). Benchmarks are not tests.
+
+The robot is the real Mini Cheetah geometry (knees behind the hips, issue 14). The jump, walking,
+navigation, robot-model and URDF-playback figures were measured on it; mapping and planning do
+not depend on the legs. The jump optimization speed benchmark (`benchmarks.jump_opt`) was
+measured on the mirrored model only and is left out until it is re-run.
 
 """
 
