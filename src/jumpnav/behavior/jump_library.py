@@ -1,5 +1,5 @@
 """Jump selection and its cache: a jump is used only after it was optimized and then verified in
-MuJoCo (paper §IV and §VI-A; issue 7).
+MuJoCo (paper §IV and §VI-A).
 
 A cached jump optimized for a window (sill s, overhead h, bar depth d) clears any window with a
 sill <= s, an overhead >= h and a depth <= d at the same distance from the take-off point: its

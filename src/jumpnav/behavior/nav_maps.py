@@ -138,7 +138,7 @@ def truth_maps(world, resolution_m: float = 0.1, min_room_m: float = 0.30) -> Na
 
 
 class SensorMapper:
-    """Maps from the simulated sensors (issue 6): the D435-like depth camera's clouds, put in
+    """Maps from the simulated sensors: the D435-like depth camera's clouds, put in
     the map frame with the T265-like tracking camera's pose estimate, into the incremental voxel
     grid; the terrain maps (height, clearance) are recomputed when :meth:`maps` is asked and new
     clouds arrived. ``perfect``: no depth noise, no pose noise or drift."""

@@ -234,7 +234,7 @@ if __name__ == "__main__":  # pragma: no cover
 
 @add_subcommand
 def _register_simulation(jsub: argparse._SubParsersAction) -> None:
-    """``jump simulate`` and ``jump robustness`` (issue 4, :mod:`jumpnav.cli.jump_sim`)."""
+    """``jump simulate`` and ``jump robustness`` (:mod:`jumpnav.cli.jump_sim`)."""
     from jumpnav.cli import jump_sim
 
     jump_sim.add_commands(jsub)

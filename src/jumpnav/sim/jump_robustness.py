@@ -1,5 +1,5 @@
 """Robustness of a window jump: many simulated jumps, each with a random perturbation of the
-robot and the world the plan did not know about (issue 4, paper section VII).
+robot and the world the plan did not know about (paper section VII).
 
 Each trial draws, from ``np.random.default_rng(seed)``:
 
