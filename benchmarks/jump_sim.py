@@ -152,13 +152,14 @@ def main() -> None:
         runs = [("`transfer_options()`", paper_ref, args.seed), ("`transfer_options()`", paper_ref, args.seed + 1),
                 ("`transfer_options()`", paper_ref, args.seed + 2),
                 ("`transfer_options()`, seed never used for tuning", paper_ref, UNTUNED_SEED)]
+        unsolved = []
         for peer_name, peer_options in (("paper's formulation `JumpOptions()` (peer)", JumpOptions()),
                                         ("box set `box_transfer_options()` (peer)", box_transfer_options())):
             try:
                 peer = optimize_jump(paper_params, Window(0.13, 0.60), peer_options)
             except Exception as e:  # an unsolvable peer is a row of the table, not a crash
-                lines.append(f"| {peer_name} | - | - | optimizer failed: {str(e).splitlines()[0][:90]} |"
-                             + " - |" * 8)
+                unsolved.append(f"| {peer_name} | - | - | optimizer failed: {str(e).splitlines()[0][:90]} |"
+                                + " - |" * 8)
                 continue
             d = tmp / f"peer_{len(runs)}"
             d.mkdir()
@@ -173,6 +174,7 @@ def main() -> None:
                          + ", ".join(f"{k} {v}" for k, v in sorted(rep.failures.items(), key=lambda kv: -kv[1]))
                          + f" | {rob_s:.0f} s |")
             details[f"robustness {name} seed {seed}"] = rep.to_dict()
+        lines += unsolved
     lines += ["", "<details><summary>full results (JSON)</summary>", "", "```json",
               json.dumps(details, indent=1, default=float), "```", "</details>", ""]
     OUT.write_text("\n".join(lines))
