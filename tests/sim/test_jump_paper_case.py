@@ -19,7 +19,6 @@ from jumpnav.jump.optimize import optimize_jump
 from jumpnav.jump.options import transfer_options
 from jumpnav.jump.trajectory import save_npz
 from jumpnav.jump.window import Window
-from jumpnav.robot.mjcf import home_qpos
 from jumpnav.robot.params import load_params
 from jumpnav.sim.indexing import joint_names
 from jumpnav.sim.jump_sim import simulate_jump

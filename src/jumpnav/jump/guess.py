@@ -101,7 +101,6 @@ def ballistic_guess(prob: JumpProblem, window: Window) -> np.ndarray:
         return q
 
     x = {}
-    lay = prob.layout
     x["T"] = durations[:, None]
     weight = prob.model.total_mass_kg * GRAVITY_M_S2
     for ph, n in zip(PHASES, opt.intervals):
