@@ -7,5 +7,5 @@ import pytest
 
 pytest.importorskip("pybullet_data")
 
-from jumpnav.sim.pybullet_model import (URDF_JOINT_MAP, URDF_LEG, URDF_NAMING, URDF_SHANK_M,  # noqa: E402,F401
+from jumpnav.sim.pybullet_model import (URDF_JOINT_MAP, URDF_LEG, URDF_NAMING,  # noqa: E402,F401
                                         urdf_kinematic_model, urdf_spec)

@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from independent_model import URDF_JOINT_MAP, URDF_LEG, URDF_SHANK_M, urdf_kinematic_model
+from independent_model import URDF_JOINT_MAP, URDF_LEG, urdf_kinematic_model
 from jumpnav.robot.leg import FourLegs, all_legs, foot_in_leg_frame
 from jumpnav.robot.mjcf import build_scene_model, home_qpos
 from jumpnav.robot.params import LEGS, load_params
@@ -72,7 +72,7 @@ def test_3d_legs_match_the_cheetah_software_formula(params):
         p_four, _ = four.kinematics(qs)
         for i, leg in enumerate(LEGS):
             side = 1.0 if leg[1] == "L" else -1.0
-            want = cheetah_software_foot(q, side, g.hip_location_m[1], g.hip.length_m, g.knee.length_m)
+            want = cheetah_software_foot(q, side, g.hip_location_m[1], g.hip.length_m, g.foot_centre_m)
             np.testing.assert_allclose(foot_in_leg_frame(legs[leg], q), want, atol=1e-12)
             np.testing.assert_allclose(p_four[i] - legs[leg].abad_m, want, atol=1e-12)
 
@@ -85,7 +85,7 @@ def test_planar_legs_match_the_cheetah_software_formula(params):
         q = np.array([0.1, 0.3, 0.0, qf[1], qf[2], qb[1], qb[2]])
         pts = np.asarray(planar.points(q))
         for (hip, foot), qleg in (((0, 2), qf), ((3, 5), qb)):
-            want = cheetah_software_foot((0.0, qleg[1], qleg[2]), 1.0, 0.0, g.hip.length_m, g.knee.length_m)
+            want = cheetah_software_foot((0.0, qleg[1], qleg[2]), 1.0, 0.0, g.hip.length_m, g.foot_centre_m)
             np.testing.assert_allclose(pts[:, foot] - pts[:, hip], want[[0, 2]], atol=1e-12)
 
 
@@ -97,17 +97,30 @@ def _pose(model, data, qpos_adr, q12):
     mujoco.mj_kinematics(model, data)
 
 
+def test_foot_ball_is_the_urdf_toe_and_reaches_mits_contact_point(params):
+    """The foot ball's centre and radius are the URDF's toe (centre below the knee, sphere
+    radius), and centre + radius is the knee link length of MIT's kinematics (knee to contact)."""
+    urdf = urdf_kinematic_model()
+    for s in URDF_LEG.values():
+        toe = urdf.body(f"toe_{s}")
+        assert urdf.body_parentid[toe.id] == urdf.body(f"shank_{s}").id
+        np.testing.assert_allclose(urdf.body_pos[toe.id], [0.0, 0.0, -params.leg.foot_centre_m], atol=1e-9)
+        spheres = [g for g in range(urdf.ngeom) if urdf.geom_bodyid[g] == toe.id
+                   and urdf.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE]
+        assert spheres, s
+        assert urdf.geom_size[spheres[0], 0] == pytest.approx(params.leg.foot_radius_m, abs=1e-9)
+    assert params.leg.foot_centre_m + params.leg.foot_radius_m == pytest.approx(params.leg.knee.length_m)
+
+
 def test_models_put_knees_and_feet_where_the_independent_urdf_does(params):
     """For the same random joint angles on all four legs, jumpnav's MJCF and 3D kinematics put
-    the knees where pybullet_data's URDF does, and the feet along the same shank direction (the
-    URDF's shank is 0.18 m to the toe centre, jumpnav's 0.195 m)."""
+    the knees and the foot-ball centres where pybullet_data's URDF puts its knees and toes."""
     urdf = urdf_kinematic_model()
     ours = build_scene_model(params)
     idx = RobotIndex.from_model(ours)
     u_adr = np.array([urdf.jnt_qposadr[urdf.joint(URDF_JOINT_MAP[n]).id] for n in joint_names()])
     du, do = mujoco.MjData(urdf), mujoco.MjData(ours)
     legs = all_legs(params)
-    l_knee = params.leg.knee.length_m
     rng = np.random.default_rng(16)
     for _ in range(20):
         q = _random_legs(rng, 4)
@@ -120,8 +133,7 @@ def test_models_put_knees_and_feet_where_the_independent_urdf_does(params):
             knee_o = do.site(f"{leg}_knee_site").xpos
             foot_o = do.site(f"{leg}_foot_site").xpos
             np.testing.assert_allclose(knee_o, knee_u, atol=1e-6, err_msg=leg)
-            np.testing.assert_allclose(knee_o + (foot_o - knee_o) * URDF_SHANK_M / l_knee, toe_u, atol=1e-6,
-                                       err_msg=leg)
+            np.testing.assert_allclose(foot_o, toe_u, atol=1e-6, err_msg=leg)
             # jumpnav's kinematics (body frame, trunk at (0, 0, 0.5), level) agree too
             foot_k = np.array([0.0, 0.0, 0.5]) + legs[leg].abad_m + foot_in_leg_frame(legs[leg], q[i])
             np.testing.assert_allclose(foot_k, foot_o, atol=1e-9, err_msg=leg)

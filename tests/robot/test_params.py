@@ -119,5 +119,5 @@ def test_missing_table_and_file(tmp_path):
 
 def test_standing_height_from_convention(params):
     # foot z = -(l1 cos q1 + l2 cos(q1 + q2)) with q = (-0.8, 1.6): both links at 0.8 rad
-    expected = (0.209 + 0.195) * math.cos(0.8) + params.leg.foot_radius_m
+    expected = (0.209 + 0.18) * math.cos(0.8) + params.leg.foot_radius_m  # ball centre 0.18 m below the knee
     assert params.standing_height_m() == pytest.approx(expected, abs=1e-12)

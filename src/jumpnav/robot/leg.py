@@ -112,7 +112,7 @@ class LegGeometry3D:
         if abs(hx) > 0 or abs(hz) > 0:
             raise ParameterError(f"leg.hip_location_m must lie on the abad link's y axis, got {g.hip_location_m}")
         return cls(leg=leg, abad_m=(sx * ax, sy * ay, az), abad_link_m=sy * hy,
-                   hip_link_m=g.hip.length_m, knee_link_m=g.knee.length_m)
+                   hip_link_m=g.hip.length_m, knee_link_m=g.foot_centre_m)
 
 
 def all_legs(params: RobotParams) -> dict[str, LegGeometry3D]:

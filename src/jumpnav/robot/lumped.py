@@ -48,7 +48,7 @@ class PlanarParams:
         shank: two knee links, in the knee frame.
         hip_x_m: hip joint x in the body frame, front (+) and rear (-) [m].
         hip_z_m: hip joint z in the body frame [m].
-        l_thigh_m, l_shank_m: link lengths [m].
+        l_thigh_m, l_shank_m: hip to knee, knee to the foot-ball centre [m].
         foot_radius_m: the foot ball radius; the foot point is its centre [m].
         armature_hip, armature_knee: reflected rotor inertia of a lumped joint [kg m^2].
         tau_max_hip, tau_max_knee: lumped torque limits [N m] (twice one leg's).
@@ -103,7 +103,7 @@ class PlanarParams:
             hip_x_m=g.abad_location_m[0] + g.hip_location_m[0],
             hip_z_m=g.abad_location_m[2] + g.hip_location_m[2],
             l_thigh_m=g.hip.length_m,
-            l_shank_m=g.knee.length_m,
+            l_shank_m=g.foot_centre_m,
             foot_radius_m=g.foot_radius_m,
             armature_hip=2 * r.reflected_inertia("hip"),
             armature_knee=2 * r.reflected_inertia("knee"),

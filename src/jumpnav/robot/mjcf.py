@@ -146,11 +146,11 @@ def _leg(trunk: ET.Element, params: RobotParams, leg: str) -> None:
     _inertial(knee, g.knee.mass_kg, _mirror_y(g.knee.com_m, sy), six=six)
     r = g.foot_radius_m
     ET.SubElement(knee, "geom", {"name": f"{leg}_shank", "type": "capsule", "size": f"{SHANK_RADIUS_M}",
-                                 "fromto": _fmt([0, 0, 0, 0, 0, -(g.knee.length_m - r)]), "rgba": "0.5 0.5 0.5 1"})
+                                 "fromto": _fmt([0, 0, 0, 0, 0, -(g.foot_centre_m - r)]), "rgba": "0.5 0.5 0.5 1"})
     ET.SubElement(knee, "geom", {"name": f"{leg}_foot", "type": "sphere", "size": f"{r}", "class": "foot",
-                                 "pos": _fmt([0, 0, -g.knee.length_m]), "rgba": "0.1 0.1 0.1 1"})
+                                 "pos": _fmt([0, 0, -g.foot_centre_m]), "rgba": "0.1 0.1 0.1 1"})
     ET.SubElement(knee, "site", {"name": f"{leg}_knee_site", "pos": "0 0 0", "size": "0.01"})
-    ET.SubElement(knee, "site", {"name": f"{leg}_foot_site", "pos": _fmt([0, 0, -g.knee.length_m]), "size": "0.01"})
+    ET.SubElement(knee, "site", {"name": f"{leg}_foot_site", "pos": _fmt([0, 0, -g.foot_centre_m]), "size": "0.01"})
 
 
 def home_qpos(params: RobotParams) -> np.ndarray:
@@ -306,7 +306,7 @@ def planar_twin_mjcf(params: RobotParams) -> ET.Element:
         smirror = ET.SubElement(shank, "body", {"name": f"{end}_shank_mirror", "pos": _fmt([0, -2 * hip_pos[1], 0])})
         _inertial(smirror, g.knee.mass_kg, _mirror_y(g.knee.com_m, -1), six=mirror_inertia_y(g.knee.inertia_kgm2))
         ET.SubElement(shank, "site", {"name": f"{end}_knee_site", "pos": "0 0 0"})
-        ET.SubElement(shank, "site", {"name": f"{end}_foot_site", "pos": _fmt([0, 0, -g.knee.length_m])})
+        ET.SubElement(shank, "site", {"name": f"{end}_foot_site", "pos": _fmt([0, 0, -g.foot_centre_m])})
     return root
 
 

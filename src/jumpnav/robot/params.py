@@ -109,6 +109,12 @@ class LegGeometry:
     hip: Link
     knee: Link
 
+    @property
+    def foot_centre_m(self) -> float:
+        """Knee axis to the foot ball's centre [m]: the knee link's length reaches the foot's
+        contact point (MIT's kinematics), the ball's centre sits one radius above it."""
+        return self.knee.length_m - self.foot_radius_m
+
 
 @dataclass(frozen=True)
 class Rotor:
@@ -255,7 +261,7 @@ class RobotParams:
     def standing_height_m(self) -> float:
         """Body-frame origin height [m] above the floor in the standing pose (level body)."""
         q1, q2 = self.stance.hip_rad, self.stance.knee_rad
-        l1, l2 = self.leg.hip.length_m, self.leg.knee.length_m
+        l1, l2 = self.leg.hip.length_m, self.leg.foot_centre_m
         foot_z = -(l1 * math.cos(q1) + l2 * math.cos(q1 + q2))
         return -foot_z + self.leg.foot_radius_m - self.leg.hip_location_m[2] - self.leg.abad_location_m[2]
 
@@ -290,7 +296,7 @@ def max_payload_kg(params: RobotParams) -> float:
     torque limit cannot be stood with.
     """
     q1, q2 = params.stance.hip_rad, params.stance.knee_rad
-    l2 = params.leg.knee.length_m
+    l2 = params.leg.foot_centre_m
     lever = abs(l2 * math.sin(q1 + q2))
     tau = params.torque_max("knee")
     robot = params.total_mass_kg - params.payload.mass_kg

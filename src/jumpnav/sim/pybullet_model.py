@@ -18,8 +18,6 @@ from jumpnav.errors import ModelError
 from jumpnav.robot.params import LEGS
 from jumpnav.sim.indexing import RobotNaming
 
-URDF_SHANK_M = 0.18
-"""Knee to toe-ball centre in the URDF [m]."""
 URDF_LEG = {"FL": "fl", "FR": "fr", "RL": "hl", "RR": "hr"}
 """jumpnav leg -> the URDF's leg suffix (h for hind)."""
 URDF_JOINT_MAP = {
