@@ -6,12 +6,12 @@ Over the landing phase they are interpolated from ``landing_start`` to ``landing
 the feed-forward torque is scaled by ``landing_ff_scale`` (the paper's lambda). The abad
 joints are held at zero with their own gains throughout.
 
-Defaults started from the published Mini Cheetah playback (MIT Cheetah-Software jump
-controllers: Kp 10, Kd 1 during the jump, Kp 20-25, Kd 1.5-2 on landing) and were tuned in
-MuJoCo (docs/jump_control.md): Kp 20 / Kd 1 in the stance phases, trunk-pitch and
-trunk-height feedback in the rear-feet phase, joint-friction compensation, and the
-contact-triggered "balance" landing. :func:`paper_gains` gives the paper's controller
-(eq. 18 only, the plan's landing, lambda 0.5) for comparison.
+Defaults start from the published Mini Cheetah playback (MIT Cheetah-Software's jump
+controllers: Kp 10, Kd 1 during the jump, Kp 20-25, Kd 1.5-2 on landing), with the additions to
+eq. 18 named below (trunk-pitch feedback in the rear-feet phase, joint-friction compensation, the
+abad feed-forward, the contact-triggered "balance" landing); docs/jump_control.md gives the
+reasoning, BENCHMARKS.md the figures. :func:`paper_gains` gives the paper's controller (eq. 18
+only, the plan's landing, lambda 0.5) for comparison.
 """
 
 from __future__ import annotations
@@ -73,13 +73,10 @@ class JumpGains:
             with only the rear feet down, the pitch is not fixed by the joint angles, and an
             error in it at take-off becomes a rotation error over the whole flight.
         height_kp [1/s^2], height_kd [1/s]: trunk-height feedback in the rear-feet phase (an
-            addition to eq. 18, 0 = off): a vertical ground force total mass x (height_kp
-            e_z + height_kd e_vz), shared by the rear feet and made by their joints through
-            the leg Jacobian (tau = -J^T f). Off by default: with MuJoCo's pyramidal cone the
-            last 50 ms of the push-off gave ~15 % less upward speed than planned and 200 / 40
-            made up for it; with the elliptic cone (:data:`jumpnav.robot.mjcf.FRICTION_CONE`) the
-            push-off keeps the plan's speed and the feedback costs robustness (paper's case,
-            100 trials, seed 0: 66 % with 200 / 40, 72 % with 100 / 20, 83 % off).
+            addition to eq. 18, 0 = off, the default): a vertical ground force total mass x
+            (height_kp e_z + height_kd e_vz), shared by the rear feet and made by their joints
+            through the leg Jacobian (tau = -J^T f). With MuJoCo's elliptic friction cone the
+            push-off keeps the plan's upward speed without it.
         landing_mode: "balance" (the default: at the touchdown measured from the foot
             contacts, the force-based balance stand of the walking controller takes over, with
             its position target where the plan ends, see
@@ -123,21 +120,15 @@ class JumpGains:
         abad_feedforward: in the take-off phases, add to each stance leg's abad joint the torque
             that carries its share of the plan's contact force with no sideways part
             (tau = -J^T f at the planned joint angles, abad column). The planar plan has no abad
-            torque; held by its PD alone, a loaded abad gives way (0.04-0.07 rad) and the feet
-            of a pair push each other apart (|fy| 0.15-0.2 of fz), friction that MuJoCo's
-            pyramidal cone takes from the forward push (|fx| + |fy| <= mu fz). Measured with
-            the transfer plan (100 trials, pyramidal cone): 79 % / 75 % (seeds 0 / 1) against
-            76 % without (seed 0); the rear feet's |fy|/fz (95th percentile, friction 0.8)
-            0.15 -> 0.12. With the elliptic cone it no longer matters: 90 / 94 / 90 % with it,
-            93 / 94 / 91 % without (seeds 0-2).
+            torque; held by its PD alone, a loaded abad gives way and the feet of a pair push
+            each other apart, sideways force that the friction cone takes from the forward push.
         pd_delay_s: the PD terms of eq. 18 compare the measured state with the reference this
             long before the feed-forward's time [s]. A robot that sees its state late by L
             follows the feed-forward L behind the reference, and the PD reads that lag
-            (qd x L, 0.04 rad in the push-off for 2 ms) as an error and adds torque along the
-            motion: the jump rises 1.2 cm higher per ms (measured, paper's case). With the
-            reference delayed by the robot's own latency the PD sees no lag. Default 1 ms, the
-            middle of the 0-2 ms the robustness test draws; on a robot, its measured delay.
-            Paper's case, 100 trials, seed 0: 90 % with 1 ms, 88 % with 2 ms, 83 % with 0.
+            (qd x L) as an error and adds torque along the motion, so the jump rises higher than
+            planned. With the reference delayed by the robot's own latency the PD sees no lag.
+            Default 1 ms, the middle of the 0-2 ms the robustness trials draw; on a robot, its
+            measured delay.
     """
 
     all_feet: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))

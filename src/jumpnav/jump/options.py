@@ -55,6 +55,10 @@ class CostWeights:
                 raise ParameterError(f"cost weight {f.name} must be a finite number >= 0, got {v!r}")
 
 
+SOLVER_ONLY_FIELDS = frozenset({"max_iter", "tol", "max_cpu_s", "continuation"})
+"""JumpOptions fields that change how IPOPT is run or started, not the problem it solves."""
+
+
 @dataclass(frozen=True)
 class JumpOptions:
     """How the jump NLP is built and solved.
@@ -217,14 +221,9 @@ class JumpOptions:
         return (self.mu_takeoff, self.mu_takeoff, 0.0, self.mu_landing)
 
     def structure_key(self) -> tuple:
-        """Everything that changes the NLP's structure or functions (not the window)."""
-        return (self.intervals, self.duration_bounds_s, self.mu_takeoff, self.mu_landing,
-                self.grf_z_min_n, self.grf_z_max_n, self.clearance_m, self.delta_max_m, self.link_radius_m,
-                self.obca_norm, self.contact_model, self.touchdown, self.impulse_max_ns, self.box_center, self.weights,
-                self.d_min_feet_m, self.torque_margin, self.pitch_touchdown_max_rad, self.land_at_rest,
-                self.min_trunk_height_m, self.rolling_foot, self.geometry,
-                self.swing_clearance_m, self.stance_force_min_n, self.min_knee_height_m, self.constrained_friction,
-                self.landing_knee_height_m, self.pitch_takeoff_max_rad)
+        """Everything that changes the NLP's structure or functions (not the window): every
+        field but those of :data:`SOLVER_ONLY_FIELDS`, so that no new option can be left out."""
+        return tuple((f.name, getattr(self, f.name)) for f in fields(self) if f.name not in SOLVER_ONLY_FIELDS)
 
     def updated(self, **changes) -> "JumpOptions":
         return replace(self, **changes)

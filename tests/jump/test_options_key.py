@@ -1,0 +1,41 @@
+"""The NLP cache key: every option that changes the problem changes the key."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import fields, replace
+
+from jumpnav.jump.options import SOLVER_ONLY_FIELDS, CostWeights, JumpOptions
+
+
+def _changed(value):
+    if isinstance(value, bool):
+        return not value
+    if isinstance(value, int):
+        return value + 1
+    if isinstance(value, float):
+        return 1.0 if math.isinf(value) else value * 1.5 + 0.01
+    if isinstance(value, str):
+        return {"box": "parts", "parts": "box", "signed": "distance", "distance": "signed",
+                "position": "acceleration", "acceleration": "position", "impact": "soft", "soft": "impact",
+                "free": "mean", "mean": "free"}[value]
+    if isinstance(value, CostWeights):
+        return replace(value, qd=value.qd * 2)
+    if f := {4: lambda t: tuple(n + 1 for n in t) if isinstance(t[0], int)
+             else tuple((lo, hi * 1.1) for lo, hi in t)}.get(len(value)):
+        return f(value)
+    raise AssertionError(f"no change defined for {value!r}")
+
+
+def test_every_problem_option_changes_the_structure_key():
+    base = JumpOptions()
+    for f in fields(JumpOptions):
+        other = replace(base, **{f.name: _changed(getattr(base, f.name))})
+        if f.name in SOLVER_ONLY_FIELDS:
+            assert other.structure_key() == base.structure_key(), f.name
+        else:
+            assert other.structure_key() != base.structure_key(), f.name
+
+
+def test_solver_only_fields_are_fields():
+    assert SOLVER_ONLY_FIELDS <= {f.name for f in fields(JumpOptions)}
