@@ -76,3 +76,41 @@ def test_outside_the_grid_is_an_error():
         astar_grid(np.zeros((5, 5), bool), (0, 0), (5, 0))
     with pytest.raises(ParameterError, match="outside"):
         astar_grid(np.zeros((5, 5), bool), (-1, 0), (1, 1))
+
+
+def mcp_geometric_cost(blocked: np.ndarray, s, g) -> float:
+    """The exact octile optimum by scikit-image's MCP_Geometric (Dijkstra, diagonals may cut
+    corners, inf-cost cells impassable); inf when the goal is unreachable."""
+    graph = pytest.importorskip("skimage.graph")
+    mcp = graph.MCP_Geometric(np.where(blocked, np.inf, 1.0))
+    costs, _ = mcp.find_costs([tuple(s)], [tuple(g)], find_all_ends=False)
+    return float(costs[tuple(g)])
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_astar_cost_equals_mcp_geometric(seed):
+    """With corner cutting (MCP_Geometric's graph) the cost is MCP's; without it, never less."""
+    rng = np.random.default_rng(100 + seed)
+    h, w = rng.integers(5, 60, size=2)
+    blocked = rng.random((h, w)) < rng.uniform(0.05, 0.4)
+    free = np.argwhere(~blocked)
+    s, g = free[rng.choice(len(free), 2, replace=False)]
+    ref = mcp_geometric_cost(blocked, s, g)
+    cut = astar_grid(blocked, tuple(s), tuple(g), corner_cutting=True)
+    no_cut = astar_grid(blocked, tuple(s), tuple(g))
+    if math.isinf(ref):
+        assert not cut.found and not no_cut.found
+        return
+    assert cut.found
+    assert cut.cost_cells == pytest.approx(ref, abs=1e-6)
+    assert path_cost_cells(cut.cells) == pytest.approx(ref, abs=1e-6)
+    assert not blocked[cut.cells[:, 0], cut.cells[:, 1]].any()
+    assert (not no_cut.found) or no_cut.cost_cells >= ref - 1e-9
+
+
+def test_corner_cutting_passes_between_diagonal_blocks():
+    b = np.zeros((2, 2), bool)
+    b[0, 1] = b[1, 0] = True
+    p = astar_grid(b, (0, 0), (1, 1), corner_cutting=True)
+    assert p.cost_cells == pytest.approx(SQRT2)
+    assert p.cost_cells == pytest.approx(mcp_geometric_cost(b, (0, 0), (1, 1)))
