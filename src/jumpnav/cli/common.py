@@ -6,7 +6,9 @@ import argparse
 import json
 import math
 import sys
+from pathlib import Path
 
+from jumpnav.errors import ParameterError
 from jumpnav.robot.params import RobotParams, load_params
 
 
@@ -47,6 +49,25 @@ def finite_pos(text: str) -> float:
     if v <= 0:
         raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
     return v
+
+
+def check_output_file(path: Path | None, flag: str, suffix: str | None = None) -> None:
+    """Refuse an output file path before anything runs: a wrong suffix, an existing directory
+    of that name, or a parent directory that does not exist (it is never created silently, so
+    a typo in the path cannot scatter results into new folders).
+
+    Raises:
+        ParameterError: naming ``flag`` and the path.
+    """
+    if path is None:
+        return
+    if suffix is not None and path.suffix.lower() != suffix:
+        raise ParameterError(f"{flag} must be a {suffix} file, got {str(path)!r}")
+    if path.is_dir():
+        raise ParameterError(f"{flag} {path} is a directory, not a file")
+    parent = path.parent
+    if not parent.is_dir():
+        raise ParameterError(f"{flag} {path}: directory {parent} does not exist")
 
 
 def emit_json(obj) -> None:

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from jumpnav.cli.common import add_json_arg, add_payload_arg, emit_json, finite_nonneg, finite_pos, info, robot_params
 from jumpnav.errors import ParameterError, SolveError
-from jumpnav.jump.window import DEFAULT_DEPTH_M, DEFAULT_DISTANCE_M
+from jumpnav.jump.window import DEFAULT_DEPTH_M, DEFAULT_DISTANCE_M, check_reach
 
 RESULT_FILES = ("trajectory.npz", "jump.dat", "jump.csv", "summary.json", "joints.png", "jump.gif")
 """Files ``jump optimize`` writes into its output folder."""
@@ -113,6 +113,7 @@ def _optimize(args) -> int:
     # validate everything before anything is written
     params = robot_params(args)
     window = make_window(args)
+    check_reach(params, window, "--sill")
     options = jump_options(args)
     out: Path = args.out
     if out.exists() and not out.is_dir():

@@ -1,11 +1,14 @@
 """``jumpnav walk``: walk the 3D Mini Cheetah in MuJoCo with the convex-MPC trot.
 
-    jumpnav walk --vx 0.5 --vy 0 --yaw-rate 0 --duration 10 [--payload KG] [--video FILE.gif] [--json]
+    jumpnav walk --vx 0.5 --vy 0 --yaw-rate 0 --duration 10 [--payload KG] [--plot FILE.png]
+                 [--video FILE.gif] [--json]
     jumpnav walk --random --duration 60 --seed S
 
 Reports velocity tracking (RMS over the steady part, after the first second), falls, foot slips,
-simulated and wall time; plots commanded against measured velocities (``--plot``, PNG).
-Exit code 0 when the robot did not fall, 1 when it fell, 2 on bad input.
+simulated and wall time; plots commanded against measured velocities when ``--plot`` names a
+PNG. Nothing is written unless asked for, and an output path whose folder does not exist is
+refused before the simulation starts. Exit code 0 when the robot did not fall, 1 when it fell,
+2 on bad input.
 """
 
 from __future__ import annotations
@@ -17,7 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from jumpnav.cli.common import add_json_arg, add_payload_arg, emit_json, finite_float, finite_pos, info, robot_params
+from jumpnav.cli.common import (add_json_arg, add_payload_arg, check_output_file, emit_json, finite_float, finite_pos,
+                                info, robot_params)
 from jumpnav.errors import ParameterError
 
 MAX_DURATION_S = 600.0
@@ -36,9 +40,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of --random (default 0)")
     p.add_argument("--lying", action="store_true", help="start lying on the floor and stand up first")
     add_payload_arg(p)
-    p.add_argument("--plot", type=Path, default=Path("walk_velocities.png"),
-                   help="PNG of commanded vs measured velocities (default walk_velocities.png)")
-    p.add_argument("--no-plot", action="store_true", help="do not write the plot")
+    p.add_argument("--plot", type=Path, default=None, metavar="FILE.png",
+                   help="write a PNG of commanded vs measured velocities (default: no plot)")
+    p.add_argument("--no-plot", action="store_true", help="do not write the plot, even with --plot")
     p.add_argument("--video", type=Path, default=None, metavar="FILE.gif", help="write a GIF of the run (EGL renderer)")
     add_json_arg(p)
     p.set_defaults(func=_walk)
@@ -52,8 +56,10 @@ def _walk(args) -> int:
         raise ParameterError(f"--duration {args.duration:g} s is longer than the {MAX_DURATION_S:g} s allowed")
     if args.video is not None and args.video.suffix.lower() != ".gif":
         raise ParameterError(f"--video must be a .gif file (no video encoder installed), got {str(args.video)!r}")
-    if args.plot is not None and not args.no_plot and args.plot.suffix.lower() != ".png":
-        raise ParameterError(f"--plot must be a .png file, got {str(args.plot)!r}")
+    check_output_file(args.video, "--video")
+    if args.no_plot:
+        args.plot = None
+    check_output_file(args.plot, "--plot", ".png")
     if args.random and (args.vx != 0.5 or args.vy != 0.0 or args.yaw_rate != 0.0):
         raise ParameterError("--random draws its own commands; do not combine it with --vx/--vy/--yaw-rate")
     if args.video is not None:
@@ -110,12 +116,11 @@ def _walk(args) -> int:
         "payload_kg": params.payload.mass_kg,
         "command": cmd_desc,
     }
-    if not args.no_plot and args.plot is not None and log.t.size:
+    if args.plot is not None and log.t.size:
         _plot(log, args.plot, cmd_desc, result)
         result["plot"] = str(args.plot)
     if args.video is not None and frames:
         import imageio.v2 as iio
-        args.video.parent.mkdir(parents=True, exist_ok=True)
         iio.mimsave(args.video, frames, duration=1.0 / VIDEO_FPS, loop=0)
         result["video"] = str(args.video)
     if args.json:
@@ -143,7 +148,6 @@ def _plot(log, path: Path, title: str, result: dict) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    path.parent.mkdir(parents=True, exist_ok=True)
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
     labels = (("vx [m/s]", "vx_rms_error"), ("vy [m/s]", "vy_rms_error"), ("yaw rate [rad/s]", "yaw_rate_rms_error"))
     for i, (ax, (lab, key)) in enumerate(zip(axes, labels)):

@@ -1,11 +1,13 @@
-"""``jumpnav world``: draw a world file from above, export its MuJoCo scene."""
+"""``jumpnav world``: draw a world file from above, export its MuJoCo scene.
+
+The output file's folder must exist; on bad input (exit code 2) nothing is written."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from jumpnav.cli.common import robot_params
+from jumpnav.cli.common import check_output_file, robot_params
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -25,6 +27,7 @@ def _show(args) -> int:
     from jumpnav.world import load_world
     from jumpnav.world.topview import save_top_view
 
+    check_output_file(args.out, "-o/--out")
     world = load_world(args.world)
     save_top_view(world, args.out)
     print(f"wrote {args.out}")
@@ -35,10 +38,10 @@ def _export(args) -> int:
     from jumpnav.robot.mjcf import load, to_xml
     from jumpnav.world import load_world, world_params, world_scene_mjcf
 
+    check_output_file(args.out, "-o/--out")
     world = load_world(args.world)
     root = world_scene_mjcf(world, world_params(world, robot_params(args)))
     load(root)  # compile once so that a scene that MuJoCo rejects is never written
-    args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(to_xml(root))
     print(f"wrote {args.out} ({len(world.solids())} obstacle geoms)")
     return 0

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from jumpnav.errors import SolveError
+from jumpnav.errors import ParameterError, SolveError
 from jumpnav.jump.guess import ballistic_guess, trajectory_guess
 from jumpnav.jump.options import JumpOptions
 from jumpnav.jump.phases import PHASES
@@ -19,7 +19,7 @@ from jumpnav.jump.problem import JumpProblem, build_problem, window_parameters
 from jumpnav.jump.solve import NlpSolution, solve_nlp
 from jumpnav.jump.trajectory import Trajectory
 from jumpnav.jump.verify import PhaseNodes, VerificationReport, verify_jump
-from jumpnav.jump.window import Window
+from jumpnav.jump.window import Window, check_reach, sill_reach_m
 from jumpnav.robot.params import RobotParams
 
 _CACHE: dict = {}
@@ -90,7 +90,14 @@ def min_opening_m(params: RobotParams, options: JumpOptions) -> float:
 
 
 def check_opening(params: RobotParams, window: Window, options: JumpOptions) -> None:
-    """Raise SolveError (status ``Infeasible_Window``) for a window no pose of the robot fits."""
+    """Raise SolveError before any solve for a window the robot cannot pass: status
+    ``Out_Of_Reach`` for a sill above :func:`jumpnav.jump.window.sill_reach_m`,
+    ``Infeasible_Window`` for an opening no pose of the robot fits."""
+    try:
+        check_reach(params, window)
+    except ParameterError as e:
+        raise SolveError(f"infeasible window: {e}", status="Out_Of_Reach",
+                         details={"sill_m": window.sill_m, "reach_m": sill_reach_m(params)}) from None
     if not window.has_head:
         return
     need = min_opening_m(params, options)

@@ -10,10 +10,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from jumpnav.errors import ParameterError
+
+if TYPE_CHECKING:
+    from jumpnav.robot.params import RobotParams
 
 DEFAULT_DISTANCE_M = 0.45
 """Default distance from the standing base (x = 0) to the bars' near face [m]."""
@@ -21,6 +25,8 @@ DEFAULT_DEPTH_M = 0.05
 """Default bar thickness along x [m]."""
 HEAD_BAR_HEIGHT_M = 1.0
 """Vertical size of the upper bar rectangle above the head height [m] (the wall above)."""
+REACH_LEG_LENGTHS = 2.0
+"""How far above its standing height a jump is tried, in leg lengths (see :func:`sill_reach_m`)."""
 
 
 def _finite(name: str, v) -> float:
@@ -138,3 +144,27 @@ class Window:
         upper = (Rect("upper_bar", self.x_near_m, self.x_far_m, float(self.head_m),
                       float(self.head_m) + HEAD_BAR_HEIGHT_M) if self.has_head else far)
         return lower, upper
+
+
+def sill_reach_m(params: "RobotParams") -> float:
+    """The highest sill a jump is tried for [m]: the robot's standing height plus
+    :data:`REACH_LEG_LENGTHS` leg lengths (hip link + knee link).
+
+    One leg length bounds what straightening the legs adds to the body's height before take-off;
+    the second is the allowance for the flight. This is a plausibility check from the robot's
+    geometry, neither a proven physical limit nor the optimizer's: a window below it may still be
+    infeasible (IPOPT reports it), a sill above it is refused before the NLP is built or solved.
+    It grows with the legs, so the parameter file of a larger robot gets a larger reach.
+    """
+    return params.standing_height_m() + REACH_LEG_LENGTHS * params.leg_length_m
+
+
+def check_reach(params: "RobotParams", window: Window, sill_key: str = "sill_m") -> None:
+    """Raise :class:`ParameterError` naming ``sill_key`` (e.g. ``--sill``) when the window's sill
+    is above :func:`sill_reach_m`."""
+    reach = sill_reach_m(params)
+    if window.sill_m > reach:
+        raise ParameterError(
+            f"{sill_key} {window.sill_m:g} m is out of the robot's reach: sills up to {reach:.2f} m are tried "
+            f"(standing height {params.standing_height_m():.3f} m + {REACH_LEG_LENGTHS:g} x leg length "
+            f"{params.leg_length_m:.3f} m)")

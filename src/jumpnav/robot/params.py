@@ -317,6 +317,10 @@ _SCHEMA: dict[str, type] = {
 _LINK_TABLES = ("abad", "hip", "knee")
 
 
+MAX_PARAMS_BYTES = 1_000_000
+"""Largest parameter file read [bytes]: the packaged one is a few kilobytes."""
+
+
 def default_params_path() -> Path:
     """Path of the packaged Mini Cheetah parameter file."""
     return Path(str(resources.files("jumpnav.robot") / "data" / "mini_cheetah.toml"))
@@ -329,11 +333,22 @@ def load_params(path: str | Path | None = None) -> RobotParams:
         ParameterError: naming the file and the field that is missing, unknown or invalid.
     """
     path = Path(path) if path is not None else default_params_path()
+    if path.is_dir():
+        raise ParameterError(f"{path}: parameter file is a directory")
     try:
         with open(path, "rb") as f:
-            raw = tomllib.load(f)
+            data = f.read(MAX_PARAMS_BYTES + 1)
     except FileNotFoundError:
         raise ParameterError(f"{path}: parameter file not found") from None
+    except OSError as e:
+        raise ParameterError(f"{path}: cannot read parameter file: {e.strerror or e}") from None
+    if len(data) > MAX_PARAMS_BYTES:
+        raise ParameterError(f"{path}: parameter file larger than {MAX_PARAMS_BYTES} bytes")
+    try:
+        raw = tomllib.loads(data.decode("utf-8"))
+    except UnicodeDecodeError as e:
+        raise ParameterError(f"{path}: parameter file is not UTF-8 text (byte {e.start}); "
+                             "is it a binary file?") from None
     except tomllib.TOMLDecodeError as e:
         raise ParameterError(f"{path}: not valid TOML: {e}") from None
     return params_from_dict(raw, source=str(path))

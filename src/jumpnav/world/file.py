@@ -7,12 +7,14 @@ The format (units m and rad; unknown keys are errors; see ``docs/mapping.md``)::
     start: [1.0, 3.0, 0.0]           # x, y, yaw of the robot
     goal: [9.0, 3.0]                 # x, y
     payload_kg: 2.25                 # optional, default 0
-    obstacles:                       # optional
+    obstacles:                       # optional: a list ([] or no key for none)
       - box: {center: [4.0, 1.5], size: [0.4, 3.0, 0.6], yaw: 0.0}
       - window: {center: [6.0, 3.0], yaw: 0.0, width: 0.70, sill: 0.13, head: 0.60,
                  depth: 0.05, height: 1.00, post: 0.05}
 
-Every error names the file and the key (``obstacles[1].window.head``).
+Every error names the file and the key (``obstacles[1].window.head``). The bounds may cover
+at most :data:`jumpnav.world.model.MAX_MAP_CELLS` map cells. The YAML itself is read by
+:mod:`jumpnav.world.yaml_file` (no duplicate keys, anchors or aliases; ``1e-1`` is a number).
 """
 
 from __future__ import annotations
@@ -21,10 +23,9 @@ import math
 from pathlib import Path
 from typing import Any, Mapping
 
-import yaml
-
 from jumpnav.errors import ParameterError
 from jumpnav.world.model import WINDOW_DEFAULT_POST_M, WINDOW_DEFAULT_TOP_M, Box, Window, World
+from jumpnav.world.yaml_file import dump_yaml, read_yaml_file, short_repr
 
 TOP_KEYS = {"name": False, "bounds": True, "start": True, "goal": True, "payload_kg": False, "obstacles": False}
 BOX_KEYS = {"center": True, "size": True, "yaw": False}
@@ -33,17 +34,12 @@ WINDOW_KEYS = {"center": True, "yaw": True, "width": True, "sill": True, "head":
 
 
 def load_world(path: str | Path) -> World:
-    """Read a world file. Raises :class:`ParameterError` naming the key and the file."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise ParameterError(f"cannot read world file {path}: {e.strerror or e}") from None
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise ParameterError(f"{path}: not valid YAML: {e}") from None
-    return world_from_dict(raw, source=str(path))
+    """Read a world file. Raises :class:`ParameterError` naming the key and the file.
+
+    The YAML is read by :func:`jumpnav.world.yaml_file.read_yaml_file`: binary files,
+    directories, duplicate keys and anchors/aliases are refused there.
+    """
+    return world_from_dict(read_yaml_file(path, "world file"), source=str(path))
 
 
 def world_from_dict(raw: Any, source: str = "<dict>") -> World:
@@ -59,7 +55,7 @@ def world_from_dict(raw: Any, source: str = "<dict>") -> World:
         raise ParameterError(f"{source}: payload_kg must be >= 0, got {payload!r}")
     name = raw.get("name", Path(source).stem if source != "<dict>" else "world")
     if not isinstance(name, str) or not name:
-        raise ParameterError(f"{source}: name must be a non-empty string, got {name!r}")
+        raise ParameterError(f"{source}: name must be a non-empty string, got {short_repr(name)}")
     xmin, ymin, xmax, ymax = bounds
     if not (xmax > xmin and ymax > ymin):
         raise ParameterError(f"{source}: bounds must be [xmin, ymin, xmax, ymax] with xmax > xmin and ymax > ymin,"
@@ -67,9 +63,12 @@ def world_from_dict(raw: Any, source: str = "<dict>") -> World:
     for key, (x, y) in (("start", start[:2]), ("goal", goal)):
         if not (xmin <= x <= xmax and ymin <= y <= ymax):
             raise ParameterError(f"{source}: {key} [{x:g}, {y:g}] is outside the bounds {list(bounds)}")
-    obstacles_raw = raw.get("obstacles", None) or []
+    obstacles_raw = raw.get("obstacles")  # an empty ``obstacles:`` (null) means none
+    if obstacles_raw is None:
+        obstacles_raw = []
     if not isinstance(obstacles_raw, list):
-        raise ParameterError(f"{source}: obstacles must be a list of '- box:' / '- window:' entries")
+        raise ParameterError(f"{source}: obstacles must be a list of '- box:' / '- window:' entries "
+                             f"(or [] for none), got {short_repr(obstacles_raw)}")
     obstacles = []
     counts = {"box": 0, "window": 0}
     for i, entry in enumerate(obstacles_raw):
@@ -78,7 +77,8 @@ def world_from_dict(raw: Any, source: str = "<dict>") -> World:
             raise ParameterError(f"{source}: {where} must be a mapping with exactly one key, 'box' or 'window'")
         kind, body = next(iter(entry.items()))
         if kind not in counts:
-            raise ParameterError(f"{source}: {where}: unknown obstacle type {kind!r}; expected 'box' or 'window'")
+            raise ParameterError(f"{source}: {where}: unknown obstacle type {short_repr(kind)}; "
+                                 "expected 'box' or 'window'")
         if not isinstance(body, Mapping):
             raise ParameterError(f"{source}: {where}.{kind} must be a mapping of its keys")
         oname = f"{kind}_{counts[kind]}"
@@ -123,7 +123,8 @@ def _check_keys(table: Mapping, spec: dict[str, bool], where: str, source: str) 
     prefix = f"{where}." if where else ""
     for k in table:
         if k not in spec:
-            raise ParameterError(f"{source}: unknown key {prefix}{k}; expected one of {sorted(spec)}")
+            name = k if isinstance(k, str) and len(k) <= 80 else short_repr(k)
+            raise ParameterError(f"{source}: unknown key {prefix}{name}; expected one of {sorted(spec)}")
     for k, required in spec.items():
         if required and k not in table:
             raise ParameterError(f"{source}: missing key {prefix}{k}")
@@ -131,7 +132,7 @@ def _check_keys(table: Mapping, spec: dict[str, bool], where: str, source: str) 
 
 def _number(v: Any, key: str, source: str) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ParameterError(f"{source}: {key} must be a number, got {v!r}")
+        raise ParameterError(f"{source}: {key} must be a number, got {short_repr(v)}")
     x = float(v)
     if not math.isfinite(x):
         raise ParameterError(f"{source}: {key} must be finite, got {v!r}")
@@ -140,7 +141,7 @@ def _number(v: Any, key: str, source: str) -> float:
 
 def _numbers(v: Any, n: int, key: str, source: str) -> tuple[float, ...]:
     if not isinstance(v, (list, tuple)) or len(v) != n:
-        raise ParameterError(f"{source}: {key} must be a list of {n} numbers, got {v!r}")
+        raise ParameterError(f"{source}: {key} must be a list of {n} numbers, got {short_repr(v)}")
     return tuple(_number(x, f"{key}[{i}]", source) for i, x in enumerate(v))
 
 
@@ -165,4 +166,4 @@ def world_to_dict(world: World) -> dict:
 
 def save_world(world: World, path: str | Path) -> None:
     """Write a world file."""
-    Path(path).write_text(yaml.safe_dump(world_to_dict(world), sort_keys=False))
+    Path(path).write_text(dump_yaml(world_to_dict(world)))

@@ -26,6 +26,13 @@ WINDOW_DEFAULT_POST_M = 0.05
 """Default post width [m]."""
 WINDOW_DEFAULT_TOP_M = 0.10
 """Default frame height above the head [m] (height = head + this)."""
+MAP_CELL_M = 0.1
+"""Cell side of the navigation maps built over a world [m]: the voxel grid's and the global
+planner's default resolution (a test keeps them equal)."""
+MAX_MAP_CELLS = 250_000
+"""Most map cells a world's bounds may cover at :data:`MAP_CELL_M` (50 m x 50 m): the voxel
+grid keeps a z histogram of several hundred bytes per cell, so larger bounds would allocate
+gigabytes before the robot moves."""
 
 
 def _check_finite(owner: str, **values) -> None:
@@ -216,6 +223,12 @@ class World:
         xmin, ymin, xmax, ymax = self.bounds_m
         if not (xmax > xmin and ymax > ymin):
             raise ParameterError(f"{src}: bounds must have xmax > xmin and ymax > ymin, got {self.bounds_m!r}")
+        cells = math.ceil((xmax - xmin) / MAP_CELL_M - 1e-9) * math.ceil((ymax - ymin) / MAP_CELL_M - 1e-9)
+        if cells > MAX_MAP_CELLS:
+            raise ParameterError(
+                f"{src}: bounds {list(self.bounds_m)} cover {xmax - xmin:g} m x {ymax - ymin:g} m, "
+                f"{cells:.3g} map cells of {MAP_CELL_M:g} m; at most {MAX_MAP_CELLS} cells are allowed "
+                "(e.g. 50 m x 50 m)")
         if len(self.start) != 3:
             raise ParameterError(f"{src}: start must be [x, y, yaw], got {self.start!r}")
         if len(self.goal_m) != 2:

@@ -14,7 +14,7 @@ import xml.etree.ElementTree as ET
 import mujoco
 import numpy as np
 
-from jumpnav.errors import ModelError
+from jumpnav.errors import ModelError, ParameterError
 from jumpnav.robot.mjcf import home_qpos, load, scene_mjcf, world_geom_attrs
 from jumpnav.robot.params import RobotParams
 from jumpnav.world.model import Box, World
@@ -70,8 +70,18 @@ def world_scene_mjcf(world: World, params: RobotParams, name: str | None = None)
 
 
 def world_params(world: World, params: RobotParams) -> RobotParams:
-    """The robot parameters with the world's payload (unchanged when it carries none)."""
-    return params.with_payload(world.payload_kg) if world.payload_kg > 0 else params
+    """The robot parameters with the world's payload (unchanged when it carries none).
+
+    Raises:
+        ParameterError: the payload is more than the robot can carry; the message names the
+            world file and its ``payload_kg`` key.
+    """
+    if world.payload_kg <= 0:
+        return params
+    try:
+        return params.with_payload(world.payload_kg)
+    except ParameterError as e:
+        raise ParameterError(f"{world.source}: payload_kg: {e}") from None
 
 
 def build_world_model(world: World, params: RobotParams) -> mujoco.MjModel:

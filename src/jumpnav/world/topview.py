@@ -58,7 +58,7 @@ def draw_world(ax, world: World, labels: bool = True) -> None:
 
 
 def save_top_view(world: World, path: str | Path, dpi: int = 130) -> Path:
-    """Write the top view of ``world`` as a PNG."""
+    """Write the top view of ``world`` as a PNG (the folder of ``path`` must exist)."""
     path = Path(path)
     w, h = world.size_m()
     fig, ax = plt.subplots(figsize=(min(12.0, 2.0 + 0.9 * w), min(9.0, 1.5 + 0.9 * h)))
@@ -70,7 +70,6 @@ def save_top_view(world: World, path: str | Path, dpi: int = 130) -> Path:
     nb, nw = len(world.boxes), len(world.windows)
     ax.set_title(f"{world.name}: {nb} box{'es' if nb != 1 else ''}, {nw} window{'s' if nw != 1 else ''}")
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
