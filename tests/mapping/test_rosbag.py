@@ -11,6 +11,7 @@ from scipy.spatial.transform import Rotation
 from jumpnav.errors import ParameterError
 from jumpnav.mapping.rosbag_io import map_from_bag, write_scan_bag
 from jumpnav.mapping.scan import scan_world
+from jumpnav.mapping.voxel_grid import VoxelGridParams
 from jumpnav.robot.params import load_params
 from jumpnav.world import load_world
 
@@ -175,3 +176,53 @@ def test_static_transform_chains_through_tf_static():
     np.testing.assert_allclose(p[:3], [1.2, 0.015, 0.05], atol=1e-12)
     assert static_transform(tree, "base_link", "other") is None
     np.testing.assert_allclose(static_transform(tree, "camera_link", "camera_link"), np.eye(4))
+
+
+def window_bag(path: Path, distance_m: float = 4.0, n_frames: int = 4) -> tuple[Path, dict]:
+    """A bag whose camera stands still at (1.2, 2.0, 0.4) looking along +x at a window whose
+    plane is ``distance_m`` ahead: a wall under the sill (z 0.1..0.3 m), a head bar (0.9..1.1 m),
+    and floor returns from 0.5 m to 2.5 m. Returns the bag and the point counts per frame."""
+    mount = np.eye(4)
+    mount[:3, 3] = [0.2, 0.0, 0.1]
+    body = np.eye(4)
+    body[:3, 3] = [1.0, 2.0, 0.3]
+    ys = np.arange(-0.5, 0.5001, 0.05)
+    zs = np.concatenate([np.arange(0.1, 0.3001, 0.05), np.arange(0.9, 1.1001, 0.05)])
+    Y, Z = np.meshgrid(ys, zs)
+    window = np.stack([np.full(Y.size, distance_m), Y.ravel(), Z.ravel() - 0.4], axis=1)  # camera frame
+    D, Yf = np.meshgrid(np.arange(0.5, 2.5001, 0.25), ys)
+    floor = np.stack([D.ravel(), Yf.ravel(), np.full(D.size, -0.4)], axis=1)
+    pts = np.vstack([window, floor])
+    frames = [(k * 100_000_000, pts, body, None) for k in range(n_frames)]
+    return write_scan_bag(path, frames, ros1=False, body_from_camera=mount), {"window": len(window), "floor": len(floor)}
+
+
+def test_a_window_beyond_the_range_limit_is_counted_and_mapped_with_a_longer_range(tmp_path):
+    bag, n = window_bag(tmp_path / "window4m")
+    short = map_from_bag(bag, CLOUD, ODOM)
+    s = short.mapper.summary()
+    # the default 3.5 m limit drops every window return, and says so; nothing is lost to the extent
+    assert s["beyond_max_range_dropped"] == 4 * n["window"] and s["obstacle_points"] == 0
+    assert s["outside_dropped"] == 0 and s["floor_points"] == 4 * n["floor"]
+    assert short.bounds_m == pytest.approx((1.2 - 3.5, 2.0 - 3.5, 1.2 + 3.5, 2.0 + 3.5))
+    long = map_from_bag(bag, CLOUD, ODOM, voxel_params=VoxelGridParams(max_range_m=5.0))
+    s = long.mapper.summary()
+    assert s["beyond_max_range_dropped"] == 0 and s["outside_dropped"] == 0
+    assert s["obstacle_points"] == 4 * n["window"]
+    # the default extent grows with the range and holds the window (x = 5.2 m)
+    assert long.bounds_m[2] == pytest.approx(1.2 + 5.0)
+    maps = long.mapper.maps()
+    r, c = maps.grid.cell_of(5.2 + 0.01, 2.0)
+    assert maps.occupied()[r, c]
+    # a 1 m floor range (sensor 0.4 m up: floor returns within 0.92 m) keeps the rows at 0.5 and
+    # 0.75 m of the 9 floor rows and counts the other 7 as dropped by the floor range
+    s = map_from_bag(bag, CLOUD, ODOM, voxel_params=VoxelGridParams(floor_max_range_m=1.0)).mapper.summary()
+    assert s["floor_points"] == 4 * n["floor"] * 2 // 9
+    assert s["floor_beyond_floor_range_dropped"] == 4 * n["floor"] * 7 // 9
+
+
+def test_given_bounds_that_miss_the_window_count_it_as_outside(tmp_path):
+    bag, n = window_bag(tmp_path / "window4m")
+    s = map_from_bag(bag, CLOUD, ODOM, bounds_m=(0.0, 0.0, 4.0, 4.0),
+                     voxel_params=VoxelGridParams(max_range_m=5.0)).mapper.summary()
+    assert s["outside_dropped"] == 4 * n["window"] and s["beyond_max_range_dropped"] == 0

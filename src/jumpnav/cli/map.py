@@ -13,6 +13,9 @@ from pathlib import Path
 
 from jumpnav.cli.common import add_json_arg, emit_json, finite_float, finite_nonneg, finite_pos, info, robot_params
 from jumpnav.errors import ParameterError
+from jumpnav.mapping.voxel_grid import VoxelGridParams
+
+VOXEL_DEFAULTS = VoxelGridParams()
 
 
 def _rays(text: str) -> tuple[int, int]:
@@ -54,7 +57,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--odom-topic", required=True, metavar="T")
     _terrain_args(b)
     b.add_argument("--bounds", type=finite_float, nargs=4, metavar=("XMIN", "YMIN", "XMAX", "YMAX"),
-                   help="map extent in the odometry frame (default: the odometry's extent + 4 m)")
+                   help="map extent in the odometry frame (default: the sensor's positions grown by --max-range, "
+                        "which holds every return the range limit keeps)")
+    b.add_argument("--max-range", type=finite_pos, default=VOXEL_DEFAULTS.max_range_m, metavar="M",
+                   help="returns farther than this (horizontally) from the sensor are not used [m] "
+                        f"(default {VOXEL_DEFAULTS.max_range_m:g})")
+    b.add_argument("--floor-range", type=finite_pos, default=VOXEL_DEFAULTS.floor_max_range_m, metavar="M",
+                   help="floor returns farther than this from the sensor are not used as floor evidence [m] "
+                        f"(default {VOXEL_DEFAULTS.floor_max_range_m:g}; --max-range applies to them too)")
     b.add_argument("--floor-z", type=finite_float, default=0.0, metavar="M",
                    help="height of the floor in the odometry frame [m] (default 0)")
     b.set_defaults(func=_from_bag)
@@ -80,11 +90,27 @@ def _write(args, maps, world=None, path_xy=None, title="", extra=None) -> dict:
     return summary
 
 
-def _report(args, summary, log) -> None:
+def drop_report(summary: dict) -> str:
+    """One line naming how many points each limit dropped ("" when every point was used)."""
+    parts = [(summary.get("beyond_max_range_dropped", 0), f"beyond the {summary.get('max_range_m', 0):g} m range limit"),
+             (summary.get("floor_beyond_floor_range_dropped", 0),
+              f"floor returns beyond the {summary.get('floor_max_range_m', 0):g} m floor range"),
+             (summary.get("outside_dropped", 0), "outside the map (x-y extent, below the floor or above the top)"),
+             (summary.get("nonfinite_dropped", 0), "NaN/inf")]
+    used = [f"{n} {what}" for n, what in parts if n]
+    if not used:
+        return ""
+    return f"points not used (of {summary.get('points', 0)}): {', '.join(used)}"
+
+
+def _report(args, summary, log, hint: str = "") -> None:
     for line in log[:5]:
         info(f"jumpnav: warning: {line}")
     if len(log) > 5:
         info(f"jumpnav: warning: ... and {len(log) - 5} more")
+    drops = drop_report(summary)
+    if drops:
+        info(f"jumpnav: {drops}{hint}")
     if args.json:
         emit_json(summary)
     else:
@@ -125,8 +151,9 @@ def _scan(args) -> int:
 def _from_bag(args) -> int:
     from jumpnav.mapping.rosbag_io import map_from_bag
 
+    voxels = VoxelGridParams(max_range_m=args.max_range, floor_max_range_m=args.floor_range)
     res = map_from_bag(args.bag, args.cloud_topic, args.odom_topic, bounds_m=args.bounds, floor_z_m=args.floor_z,
-                       terrain_params=_terrain(args))
+                       voxel_params=voxels, terrain_params=_terrain(args))
     used = res.n_clouds - res.n_skipped
     if used == 0:
         raise ParameterError(f"bag {args.bag}: none of the {res.n_clouds} clouds on {args.cloud_topic} could be "
@@ -134,5 +161,5 @@ def _from_bag(args) -> int:
     maps = res.mapper.maps()
     extra = {"bag": str(args.bag), "clouds": res.n_clouds, "clouds_skipped": res.n_skipped, **res.mapper.summary()}
     summary = _write(args, maps, path_xy=res.track.positions[:, :2], title=f"{args.bag.name}: {used} clouds", extra=extra)
-    _report(args, summary, res.messages)
+    _report(args, summary, res.messages, hint=" (see --max-range, --floor-range, --bounds)")
     return 0

@@ -8,6 +8,8 @@ in :attr:`Mapper.log`, and bad data never changes the map.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from jumpnav.errors import ParameterError
@@ -48,8 +50,7 @@ class Mapper:
         self.n_clouds += 1
         if stats.rejected:
             self.n_rejected += 1
-        self.totals = self.totals + UpdateStats(stats.n_points, stats.n_floor, stats.n_obstacle,
-                                                stats.n_nonfinite, stats.n_outside)
+        self.totals = self.totals + replace(stats, rejected="")
         msg = stats.message()
         if msg:
             self.log.append(f"{label}: {msg}" if label else msg)
@@ -66,7 +67,13 @@ class Mapper:
         return terrain_maps(self.voxels, self.terrain_params)
 
     def summary(self) -> dict:
+        """Totals over every cloud: points offered and used, and the points each limit dropped
+        (with the range limits in force, so a report can name them)."""
         t = self.totals
+        p = self.voxels.params
         return {"clouds": self.n_clouds, "rejected_clouds": self.n_rejected, "points": t.n_points,
                 "floor_points": t.n_floor, "obstacle_points": t.n_obstacle, "nonfinite_dropped": t.n_nonfinite,
-                "outside_dropped": t.n_outside}
+                "outside_dropped": t.n_outside, "beyond_max_range_dropped": t.n_beyond_range,
+                "floor_beyond_floor_range_dropped": t.n_floor_beyond_range,
+                "max_range_m": p.max_range_m, "floor_max_range_m": p.floor_max_range_m,
+                "extent_m": list(self.grid.extent_m)}

@@ -5,7 +5,9 @@ Reading (:func:`map_from_bag`): ``sensor_msgs/PointCloud2`` on the cloud topic a
 frame) with the odometry pose at the cloud's stamp, interpolated (linear position, slerp
 orientation), composed with the transform from the odometry's child frame to the cloud's
 frame found in ``/tf_static``. A cloud whose frame is the odometry's own frame is already in
-the map frame. ``floor_z_m`` is the floor's height in the odometry frame.
+the map frame. ``floor_z_m`` is the floor's height in the odometry frame. Returns farther from
+the sensor than the voxel grid's range limits are counted, not used; the default map bounds
+hold every return within the range limit, so none is dropped as outside the map.
 
 Writing (:func:`write_scan_bag`): a simulated scan as a bag of the same kind (camera-frame
 clouds, odometry of the trunk, the camera mount in /tf_static), for replaying and tests.
@@ -171,24 +173,90 @@ def static_transform(tree, parent: str, child: str) -> np.ndarray | None:
 
 @dataclass
 class BagMapResult:
+    """The mapper after every cloud of the bag, the cloud counts, the messages of skipped clouds
+    and dropped bad data, the odometry, and the map's bounds (xmin, ymin, xmax, ymax) [m]."""
+
     mapper: Mapper
     n_clouds: int
     n_skipped: int
     messages: list[str]
     track: OdometryTrack
+    bounds_m: tuple[float, float, float, float]
 
 
-def map_from_bag(bag: str | Path, cloud_topic: str, odom_topic: str, bounds_m=None, margin_m: float = 4.0,
-                 floor_z_m: float = 0.0, voxel_params: VoxelGridParams = VoxelGridParams(),
-                 terrain_params: TerrainParams = TerrainParams()) -> BagMapResult:
-    """Build the maps from a ROS 1 (``.bag``) or ROS 2 (directory) bag.
+@dataclass
+class _Cloud:
+    """One cloud message, placed: its points (None when not read), the map <- sensor pose (None
+    when the cloud is in the odometry frame already), the sensor's position in the map, and why
+    it cannot be used ("" when it can)."""
 
-    ``bounds_m`` (xmin, ymin, xmax, ymax) in the odometry frame; by default the odometry's
-    extent grown by ``margin_m``.
-    """
+    label: str
+    points: np.ndarray | None
+    world_from_sensor: np.ndarray | None
+    sensor_origin_m: np.ndarray | None
+    skip: str = ""
+
+
+def _placed_clouds(reader, cloud_topic: str, track: OdometryTrack, tree, floor_z_m: float, read_points: bool):
+    """Yield a :class:`_Cloud` for every message on ``cloud_topic``, in the map frame whose floor
+    is at z = 0 (the odometry frame shifted down by ``floor_z_m``)."""
+    floor = np.eye(4)
+    floor[2, 3] = -floor_z_m
+    mounts: dict[str, np.ndarray | None] = {}
+    conns = [c for c in reader.connections if c.topic == cloud_topic]
+    for c, _, raw in reader.messages(connections=conns):
+        msg = reader.deserialize(raw, c.msgtype)
+        stamp = _stamp_ns(msg.header)
+        frame = msg.header.frame_id.lstrip("/")
+        label = f"cloud at {stamp / 1e9:.3f} s"
+        pts = None
+        if read_points:
+            try:
+                pts = cloud_points(msg)
+            except ParameterError as e:
+                yield _Cloud(label, None, None, None, f"skipped: {e}")
+                continue
+        pose = track.pose_at(stamp)
+        if pose is None:
+            yield _Cloud(label, None, None, None, "skipped: no odometry at this stamp (odometry covers "
+                         f"{track.stamps_ns[0] / 1e9:.3f}..{track.stamps_ns[-1] / 1e9:.3f} s)")
+            continue
+        if frame == track.frame_id:
+            if pts is not None and floor_z_m:
+                pts = pts.astype(np.float64) - [0.0, 0.0, floor_z_m]
+            yield _Cloud(label, pts, None, (floor @ pose)[:3, 3])
+            continue
+        if frame not in mounts:
+            mounts[frame] = static_transform(tree, track.child_frame_id, frame)
+        if mounts[frame] is None:
+            yield _Cloud(label, None, None, None, f"skipped: no transform from {track.child_frame_id!r} to the "
+                         f"cloud frame {frame!r} in /tf_static")
+            continue
+        T = floor @ pose @ mounts[frame]
+        yield _Cloud(label, pts, T, T[:3, 3])
+
+
+def default_bounds(reader, cloud_topic: str, track: OdometryTrack, tree, floor_z_m: float,
+                   max_range_m: float) -> tuple[float, float, float, float]:
+    """Bounds that hold every return the range limit keeps: the sensor positions of all clouds
+    (the odometry's positions when no cloud can be placed) grown by ``max_range_m``, since a
+    return farther than that from its sensor is not used."""
+    xy = [c.sensor_origin_m[:2] for c in _placed_clouds(reader, cloud_topic, track, tree, floor_z_m, False)
+          if c.sensor_origin_m is not None]
+    p = np.array(xy, dtype=float).reshape(-1, 2)
+    p = p[np.all(np.isfinite(p), axis=1)]
+    if len(p) == 0:
+        p = track.positions[np.all(np.isfinite(track.positions), axis=1), :2]
+    if len(p) == 0:
+        raise ParameterError("no finite odometry pose")
+    lo, hi = p.min(axis=0) - max_range_m, p.max(axis=0) + max_range_m
+    return (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+
+
+def _open_checked(bag: Path, cloud_topic: str, odom_topic: str):
+    """An open AnyReader of ``bag`` that has both topics with the expected message types."""
     from rosbags.highlevel import AnyReader
 
-    bag = Path(bag)
     if not bag.exists():
         raise ParameterError(f"bag not found: {bag}")
     try:
@@ -196,67 +264,57 @@ def map_from_bag(bag: str | Path, cloud_topic: str, odom_topic: str, bounds_m=No
         reader.open()
     except Exception as e:  # rosbags raises its own error types for unreadable bags
         raise ParameterError(f"cannot read bag {bag}: {e}") from None
+    topics = {c.topic: c.msgtype for c in reader.connections}
+    for what, topic, msgtype in (("cloud", cloud_topic, CLOUD_TYPE), ("odometry", odom_topic, ODOM_TYPE)):
+        if topic not in topics:
+            reader.close()
+            raise ParameterError(f"bag {bag} has no {what} topic {topic!r}; topics are "
+                                 f"{', '.join(f'{t} ({m})' for t, m in sorted(topics.items())) or 'none'}")
+        if topics[topic] != msgtype:
+            reader.close()
+            raise ParameterError(f"bag {bag}: topic {topic!r} is {topics[topic]}, expected {msgtype}")
+    return reader
+
+
+def map_from_bag(bag: str | Path, cloud_topic: str, odom_topic: str, bounds_m=None,
+                 floor_z_m: float = 0.0, voxel_params: VoxelGridParams = VoxelGridParams(),
+                 terrain_params: TerrainParams = TerrainParams()) -> BagMapResult:
+    """Build the maps from a ROS 1 (``.bag``) or ROS 2 (directory) bag.
+
+    ``bounds_m`` (xmin, ymin, xmax, ymax) in the odometry frame; by default
+    :func:`default_bounds` (every return within ``voxel_params.max_range_m`` of its sensor).
+    The points each limit dropped are in ``result.mapper.summary()``.
+    """
+    bag = Path(bag)
+    reader = _open_checked(bag, cloud_topic, odom_topic)
     try:
-        topics = {c.topic: c.msgtype for c in reader.connections}
-        for what, topic, msgtype in (("cloud", cloud_topic, CLOUD_TYPE), ("odometry", odom_topic, ODOM_TYPE)):
-            if topic not in topics:
-                raise ParameterError(f"bag {bag} has no {what} topic {topic!r}; topics are "
-                                     f"{', '.join(f'{t} ({m})' for t, m in sorted(topics.items())) or 'none'}")
-            if topics[topic] != msgtype:
-                raise ParameterError(f"bag {bag}: topic {topic!r} is {topics[topic]}, expected {msgtype}")
         track = _read_odometry(reader, odom_topic, bag)
         tf_conns = [c for c in reader.connections if c.topic == "/tf_static" and c.msgtype == TF_TYPE]
         # (rosbags reads every topic when given no connections, hence the guard)
         tree = _static_tree(reader.deserialize(raw, c.msgtype)
                             for c, _, raw in reader.messages(connections=tf_conns)) if tf_conns else {}
         if bounds_m is None:
-            p = track.positions[np.all(np.isfinite(track.positions), axis=1)]
-            if len(p) == 0:
-                raise ParameterError(f"bag {bag}: no finite odometry pose on {odom_topic}")
-            lo, hi = p[:, :2].min(axis=0) - margin_m, p[:, :2].max(axis=0) + margin_m
-            bounds_m = (lo[0], lo[1], hi[0], hi[1])
+            try:
+                bounds_m = default_bounds(reader, cloud_topic, track, tree, floor_z_m, voxel_params.max_range_m)
+            except ParameterError as e:
+                raise ParameterError(f"bag {bag}: {e} on {odom_topic}") from None
         mapper = Mapper(bounds_m, voxel_params, terrain_params)
-        floor = np.eye(4)
-        floor[2, 3] = -floor_z_m
         messages: list[str] = []
         n_clouds = n_skipped = 0
-        mounts: dict[str, np.ndarray | None] = {}
-        conns = [c for c in reader.connections if c.topic == cloud_topic]
-        for c, _, raw in reader.messages(connections=conns):
-            msg = reader.deserialize(raw, c.msgtype)
-            stamp = _stamp_ns(msg.header)
-            frame = msg.header.frame_id.lstrip("/")
-            label = f"cloud at {stamp / 1e9:.3f} s"
+        for cloud in _placed_clouds(reader, cloud_topic, track, tree, floor_z_m, True):
             n_clouds += 1
-            try:
-                pts = cloud_points(msg)
-            except ParameterError as e:
-                messages.append(f"{label}: skipped: {e}")
+            if cloud.skip:
+                messages.append(f"{cloud.label}: {cloud.skip}")
                 n_skipped += 1
                 continue
-            pose = track.pose_at(stamp)
-            if pose is None:
-                messages.append(f"{label}: skipped: no odometry at this stamp "
-                                f"(odometry covers {track.stamps_ns[0] / 1e9:.3f}..{track.stamps_ns[-1] / 1e9:.3f} s)")
-                n_skipped += 1
-                continue
-            if frame == track.frame_id:
-                stats = mapper.integrate((pts.astype(np.float64) - [0.0, 0.0, floor_z_m]) if floor_z_m else pts,
-                                         None, label=label, sensor_origin_m=(floor @ pose)[:3, 3])
+            if cloud.world_from_sensor is None:
+                stats = mapper.integrate(cloud.points, None, label=cloud.label, sensor_origin_m=cloud.sensor_origin_m)
             else:
-                if frame not in mounts:
-                    mounts[frame] = static_transform(tree, track.child_frame_id, frame)
-                mount = mounts[frame]
-                if mount is None:
-                    messages.append(f"{label}: skipped: no transform from {track.child_frame_id!r} to the cloud "
-                                    f"frame {frame!r} in /tf_static")
-                    n_skipped += 1
-                    continue
-                stats = mapper.integrate(pts, floor @ pose @ mount, label=label)
+                stats = mapper.integrate(cloud.points, cloud.world_from_sensor, label=cloud.label)
             if stats.rejected:
                 n_skipped += 1
         messages.extend(mapper.log)
-        return BagMapResult(mapper, n_clouds, n_skipped, messages, track)
+        return BagMapResult(mapper, n_clouds, n_skipped, messages, track, tuple(float(v) for v in bounds_m))
     finally:
         reader.close()
 

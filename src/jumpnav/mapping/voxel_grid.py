@@ -36,8 +36,9 @@ class VoxelGridParams:
         min_floor_hits: floor returns a column needs before it counts as observed floor.
         z_quantum_m: bin size of the per-voxel z histogram [m]; must divide resolution_m.
         max_range_m: returns farther than this (horizontally) from the sensor are not used at
-            all: at 4 m the D435's range noise (~6 cm) scatters returns into the cells in front
-            of an obstacle; only applied when the sensor position is known.
+            all, floor returns included: at 4 m the D435's range noise (~6 cm) scatters returns
+            into the cells in front of an obstacle; only applied when the sensor position is
+            known.
         floor_max_range_m: floor returns farther than this from the sensor are not used as
             floor evidence (range noise grows with d^2 and would push far floor returns past
             the foot of an obstacle); only applied when the sensor position is known.
@@ -78,8 +79,11 @@ class UpdateStats:
 
     Attributes:
         n_points: points offered; n_floor, n_obstacle: accepted as floor / obstacle returns;
-        n_nonfinite: NaN/inf points dropped; n_outside: points outside the grid dropped;
-        n_far: returns beyond the range limits (not bad data, just not used);
+        n_nonfinite: NaN/inf points dropped; n_outside: points outside the grid (its x-y
+        rectangle, below the floor or above ``z_top_m``) dropped;
+        n_beyond_range: returns beyond ``max_range_m`` from the sensor;
+        n_floor_beyond_range: floor returns within ``max_range_m`` but beyond
+        ``floor_max_range_m`` (both limits apply only when the sensor position is known);
         rejected: why the whole cloud was rejected ("" when it was not).
     """
 
@@ -89,14 +93,23 @@ class UpdateStats:
     n_nonfinite: int = 0
     n_outside: int = 0
     rejected: str = ""
-    n_far: int = 0
+    n_beyond_range: int = 0
+    n_floor_beyond_range: int = 0
 
     @property
     def n_accepted(self) -> int:
         return self.n_floor + self.n_obstacle
 
+    @property
+    def n_far(self) -> int:
+        """Returns dropped by either range limit."""
+        return self.n_beyond_range + self.n_floor_beyond_range
+
     def message(self) -> str:
-        """A one-line explanation of anything dropped or rejected ("" when all was used)."""
+        """A one-line explanation of bad data dropped or rejected ("" when there was none).
+
+        Range-limit drops are not bad data and appear in every cloud of a real sensor; they are
+        counted (see :meth:`drop_report`) rather than logged per cloud."""
         if self.rejected:
             return f"cloud rejected, map unchanged: {self.rejected}"
         parts = []
@@ -106,11 +119,17 @@ class UpdateStats:
             parts.append(f"{self.n_outside} points outside the map dropped")
         return "; ".join(parts)
 
+    def drops(self) -> dict[str, int]:
+        """Points not used, by the reason: each range limit, outside the map, NaN/inf."""
+        return {"beyond_max_range": self.n_beyond_range, "floor_beyond_floor_range": self.n_floor_beyond_range,
+                "outside_map": self.n_outside, "nonfinite": self.n_nonfinite}
+
     def __add__(self, other: "UpdateStats") -> "UpdateStats":
         return UpdateStats(self.n_points + other.n_points, self.n_floor + other.n_floor,
                            self.n_obstacle + other.n_obstacle, self.n_nonfinite + other.n_nonfinite,
                            self.n_outside + other.n_outside, self.rejected or other.rejected,
-                           self.n_far + other.n_far)
+                           self.n_beyond_range + other.n_beyond_range,
+                           self.n_floor_beyond_range + other.n_floor_beyond_range)
 
 
 CHUNK_POINTS = 1 << 18
@@ -248,27 +267,30 @@ class VoxelGrid:
         cell += ix
         tol = dt.type(p.floor_tol_m)
         floor = np.abs(z) <= tol
-        floor &= inxy
         obst = z > tol
         obst &= z < dt.type(self.nz * p.resolution_m)
-        obst &= inxy
-        n_far = 0
-        ranged = in_sensor_frame or origin is not None
-        if ranged:
-            n_cand = int(np.count_nonzero(floor | obst))
-            # ranges from the horizontal distance (cheap in cell units; exact for floor returns)
+        n_range = n_floor_range = 0
+        if in_sensor_frame or origin is not None:
+            # The range limits come before the map's extent: a far return outside the map counts
+            # as dropped by the range limit, so "outside the map" is what a larger map would keep.
+            # Ranges from the horizontal distance (cheap in cell units; exact for floor returns).
             ox, oy, oz = self._origin_cells if in_sensor_frame else self._cells_of(origin)
             dx, dy = cx - dt.type(ox), cy - dt.type(oy)
             d2 = dx * dx
             d2 += dy * dy
             res2 = p.resolution_m**2
             near = d2 <= dt.type(p.max_range_m**2 / res2)
-            floor &= d2 <= dt.type(max(p.floor_max_range_m**2 - oz**2, 0.0) / res2)
+            n_cand = int(np.count_nonzero(floor | obst))
+            floor &= near
             obst &= near
+            n_floor_near = int(np.count_nonzero(floor))
+            n_range = n_cand - n_floor_near - int(np.count_nonzero(obst))
+            floor &= d2 <= dt.type(max(p.floor_max_range_m**2 - oz**2, 0.0) / res2)
+            n_floor_range = n_floor_near - int(np.count_nonzero(floor))
+        floor &= inxy
+        obst &= inxy
         n_floor = int(np.count_nonzero(floor))
         n_obst = int(np.count_nonzero(obst))
-        if ranged:
-            n_far = n_cand - n_floor - n_obst
         if n_floor:
             fcell = np.where(floor, cell, self.floor_hits.size)
             self._add(self._floor, fcell)
@@ -279,11 +301,12 @@ class VoxelGrid:
             izq += cell
             self._add(self._zhist, np.where(obst, izq, self.zhist.size))
             self._views = None
-        n_bad = n - n_floor - n_obst - n_far
+        n_bad = n - n_floor - n_obst - n_range - n_floor_range
         n_nonfinite = 0
         if n_bad and not np.isfinite(pts.sum(dtype=np.float64)):  # one cheap pass decides it mostly
             n_nonfinite = n - int(np.count_nonzero(np.isfinite(cx) & np.isfinite(cy) & np.isfinite(z)))
-        return UpdateStats(n, n_floor, n_obst, n_nonfinite, n_bad - n_nonfinite, n_far=n_far)
+        return UpdateStats(n, n_floor, n_obst, n_nonfinite, n_bad - n_nonfinite, n_beyond_range=n_range,
+                           n_floor_beyond_range=n_floor_range)
 
     # ---- views ----------------------------------------------------------------------
 
