@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip
 
-.PHONY: demo test bench clean
+.PHONY: demo test test-fast bench clean
 
 $(VENV)/.installed: pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -19,6 +19,10 @@ demo: $(VENV)/.installed
 
 test: $(VENV)/.installed
 	$(PY) -m pytest -q
+
+# the inner loop: no IPOPT solve, no closed-loop run (tests/conftest.py enforces it)
+test-fast: $(VENV)/.installed
+	JUMPNAV_TEST_FAST=1 $(PY) -m pytest -q -m "not slow"
 
 bench: $(VENV)/.installed
 	$(PIP) install --quiet -e '.[test,bench]'

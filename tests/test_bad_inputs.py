@@ -349,3 +349,28 @@ def test_dump_yaml_writes_no_aliases_and_reads_back(tmp_path):
     text = dump_yaml({"a": shared, "b": shared})
     assert "&" not in text and "*" not in text
     assert parse_yaml(text, "d.yaml") == {"a": [1.0, 2.0], "b": [1.0, 2.0]}
+
+
+def test_an_unwritable_output_is_exit_2_without_traceback(tmp_path, capsys, monkeypatch):
+    from jumpnav.cli import main as cli_main
+    from jumpnav.cli import model as cli_model
+
+    def write_fails(args):
+        raise PermissionError(13, "Permission denied", str(tmp_path / "out.png"))
+    monkeypatch.setattr(cli_model, "_info", write_fails)
+    assert cli_main.main(["model", "info"]) == 2
+    err = capsys.readouterr().err
+    assert "out.png: Permission denied" in err and "Traceback" not in err
+
+
+def test_an_internal_error_is_one_line_exit_3(capsys, monkeypatch):
+    from jumpnav.cli import main as cli_main
+    from jumpnav.cli import model as cli_model
+
+    def bug(args):
+        raise ZeroDivisionError("division by zero")
+    monkeypatch.setattr(cli_model, "_info", bug)
+    monkeypatch.delenv("JUMPNAV_DEBUG", raising=False)
+    assert cli_main.main(["model", "info"]) == 3
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "internal error: ZeroDivisionError" in err and "Traceback" not in err

@@ -1,14 +1,18 @@
 """Entry point of the ``jumpnav`` command: argument parsing and error handling.
 
 Exit codes: 0 success, 1 the task ran but did not succeed (e.g. goal not reached),
-2 bad input (argparse errors and every :class:`jumpnav.errors.JumpnavError`).
+2 bad input (argparse errors, every :class:`jumpnav.errors.JumpnavError`, and a file the
+system cannot read or write), 3 an internal error (a bug: one line, and the traceback with
+JUMPNAV_DEBUG=1). No traceback reaches a user otherwise.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
+import traceback
 
 from jumpnav.errors import JumpnavError
 
@@ -40,6 +44,15 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("jumpnav: interrupted", file=sys.stderr)
         return 130
+    except OSError as e:
+        print(f"jumpnav: error: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
+        return 2
+    except Exception as e:  # a bug: say so in one line unless asked for the traceback
+        if os.environ.get("JUMPNAV_DEBUG") == "1":
+            traceback.print_exc()
+        print(f"jumpnav: internal error: {type(e).__name__}: {e} (JUMPNAV_DEBUG=1 shows the traceback)",
+              file=sys.stderr)
+        return 3
 
 
 if __name__ == "__main__":

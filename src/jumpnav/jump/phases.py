@@ -5,9 +5,11 @@
 3. flight: no contact, ballistic base, free legs;
 4. landing: both feet on the floor from touchdown to the final stand.
 
-Touchdown (3 -> 4) is handled by construction: the flight ends with both feet on the floor
-at zero velocity (``touchdown_position`` and ``touchdown_velocity`` constraint blocks), so the
-landing needs no impact map and q, qd are continuous across every phase boundary.
+Touchdown (3 -> 4): the flight ends with both feet on the floor. With
+``JumpOptions.touchdown == "impact"`` (the default) an inelastic impact map turns the flight's
+last qd into the landing's first (``impact_map`` block, normal impulse bounded); with "soft"
+the feet arrive at zero velocity and q, qd are continuous across the boundary. Every other
+phase boundary is continuous in q and qd.
 """
 
 from __future__ import annotations
