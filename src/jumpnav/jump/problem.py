@@ -218,11 +218,10 @@ def build_problem(params: RobotParams, options: JumpOptions | None = None) -> Ju
     tscale = 1.0 - opt.torque_margin
     tau_max = tscale * np.array([lp.tau_max_hip, lp.tau_max_knee, lp.tau_max_hip, lp.tau_max_knee])
     # Torque-speed curve, lumped (two motors per planar joint): |tau| <= k (V -/+ c qd).
-    a = params.actuator
-    gear = np.array([params.rotor.gear_ratio(j) for j in ("hip", "knee", "hip", "knee")])
-    k_ts = tscale * 2.0 * gear * 1.5 * a.motor_kt_nm_per_a / a.motor_resistance_ohm
-    c_ts = 2.0 * a.motor_kt_nm_per_a * gear
-    V = a.battery_voltage_v
+    line = np.array([params.torque_speed_line(j) for j in ("hip", "knee", "hip", "knee")])
+    k_ts = tscale * 2.0 * line[:, 0]
+    c_ts = line[:, 1]
+    V = params.actuator.battery_voltage_v
 
     dur_lb = np.array([b[0] for b in opt.duration_bounds_s])
     dur_ub = np.array([b[1] for b in opt.duration_bounds_s])

@@ -209,35 +209,40 @@ class RobotParams:
         """Joint torque limit [N m]: motor limit times gear ratio (18 / 18 / 28)."""
         return self.actuator.motor_torque_max_nm * self.rotor.gear_ratio(joint)
 
-    def torque_limits_at_speed(self, joint: str, speed_rad_s):
-        """Available joint torque range (lo, hi) [N m] at a joint speed [rad/s].
+    def torque_speed_line(self, joint: str) -> tuple[float, float]:
+        """(k [N m/V], c [V s/rad]) of the joint's torque-speed curve: the motoring torque is
+        at most k (V - c qd) and the braking torque at least k (-V - c qd), V the battery voltage.
 
         Cheetah-Software's actuator model: the drive voltage needed for a torque is
         R i + back-EMF, with i = tau_motor / (1.5 K_T) and back-EMF = 2 K_T N qd; it cannot
-        exceed the battery voltage. Motoring torque therefore falls linearly from the torque
-        limit to zero as the speed rises (hip: 18 N m to about 28.5 rad/s, zero at 40 rad/s).
-        Works on scalars and numpy arrays.
+        exceed the battery voltage. Every torque-speed limit in jumpnav (the simulated motors,
+        the jump NLP, the checks) is this line, clipped to :meth:`torque_max`.
         """
         a = self.actuator
         n = self.rotor.gear_ratio(joint)
+        return n * 1.5 * a.motor_kt_nm_per_a / a.motor_resistance_ohm, 2.0 * a.motor_kt_nm_per_a * n
+
+    def torque_limits_at_speed(self, joint: str, speed_rad_s):
+        """Available joint torque range (lo, hi) [N m] at a joint speed [rad/s]
+        (:meth:`torque_speed_line` clipped to the torque limit; the motoring torque falls
+        linearly from the limit to zero as the speed rises). Works on scalars and numpy arrays.
+        """
+        k, c = self.torque_speed_line(joint)
+        v = self.actuator.battery_voltage_v
         tau_max = self.torque_max(joint)
-        bemf = 2.0 * a.motor_kt_nm_per_a * n * np.asarray(speed_rad_s, dtype=float)
-        k = n * 1.5 * a.motor_kt_nm_per_a / a.motor_resistance_ohm
-        hi = np.clip(k * (a.battery_voltage_v - bemf), -tau_max, tau_max)
-        lo = np.clip(k * (-a.battery_voltage_v - bemf), -tau_max, tau_max)
+        bemf = c * np.asarray(speed_rad_s, dtype=float)
+        hi = np.clip(k * (v - bemf), -tau_max, tau_max)
+        lo = np.clip(k * (-v - bemf), -tau_max, tau_max)
         return lo, hi
 
     def speed_at_zero_torque(self, joint: str) -> float:
         """Joint speed [rad/s] where the motoring torque reaches zero."""
-        a = self.actuator
-        return a.battery_voltage_v / (2.0 * a.motor_kt_nm_per_a * self.rotor.gear_ratio(joint))
+        return self.actuator.battery_voltage_v / self.torque_speed_line(joint)[1]
 
     def speed_at_full_torque(self, joint: str) -> float:
         """Highest joint speed [rad/s] at which the full torque is still available."""
-        a = self.actuator
-        n = self.rotor.gear_ratio(joint)
-        v_r = a.motor_resistance_ohm * a.motor_torque_max_nm / (1.5 * a.motor_kt_nm_per_a)
-        return (a.battery_voltage_v - v_r) / (2.0 * a.motor_kt_nm_per_a * n)
+        k, c = self.torque_speed_line(joint)
+        return (self.actuator.battery_voltage_v - self.torque_max(joint) / k) / c
 
     @property
     def leg_mass_kg(self) -> float:

@@ -18,12 +18,11 @@ class TorqueLimiter:
 
     def __init__(self, params: RobotParams, strength: float = 1.0):
         """``strength`` scales the motor torque (1.0 nominal), for robustness trials."""
-        a = params.actuator
-        n = np.array([params.rotor.gear_ratio(j) for _leg in LEGS for j in JOINTS])
+        line = np.array([params.torque_speed_line(j) for _leg in LEGS for j in JOINTS])
         self.tau_max = strength * np.array([params.torque_max(j) for _leg in LEGS for j in JOINTS])
-        self._k = strength * n * 1.5 * a.motor_kt_nm_per_a / a.motor_resistance_ohm
-        self._bemf = 2.0 * a.motor_kt_nm_per_a * n
-        self._v = a.battery_voltage_v
+        self._k = strength * line[:, 0]
+        self._bemf = line[:, 1]
+        self._v = params.actuator.battery_voltage_v
         # k (+-V - bemf qd) = +-kV - (k bemf) qd, with the products formed once
         self._kv = self._k * self._v
         self._kb = self._k * self._bemf
