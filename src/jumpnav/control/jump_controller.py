@@ -36,6 +36,7 @@ Joint order everywhere: FL, FR, RL, RR x abad, hip, knee (see :mod:`jumpnav.robo
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -101,6 +102,24 @@ def trunk_pitch(root_qpos: np.ndarray, root_qvel: np.ndarray) -> tuple[float, fl
     w, x, y, z = root_qpos[3:7]
     s = 2.0 * (w * y - z * x)
     return math.asin(max(-1.0, min(1.0, s))), float(root_qvel[4])
+
+
+@dataclass(frozen=True)
+class JumpTimeline:
+    """The jump controller's timeline, one row per control tick (read-only views).
+
+    Attributes:
+        stage: index into :data:`STAGES`; q_des, qd_des, tau_ff: (n, 12) desired joint angles,
+        speeds and feed-forward torques (NaN where the balance stand commands forces);
+        pd_delay_steps: how many ticks the PD reference lags the feed-forward
+        (:attr:`JumpGains.pd_delay_s`).
+    """
+
+    stage: np.ndarray
+    q_des: np.ndarray
+    qd_des: np.ndarray
+    tau_ff: np.ndarray
+    pd_delay_steps: int
 
 
 class JumpController:
@@ -545,6 +564,20 @@ class JumpController:
         self._qd[k:] = np.nan
         self._ff[k:] = np.nan
         self._stage[k:] = 4
+
+    @property
+    def tick(self) -> int:
+        """Index into the timeline of the last :meth:`compute` (0 before the first)."""
+        return int(self._last_k)
+
+    def timeline(self) -> JumpTimeline:
+        """Read-only views of the controller's joint timeline (what it commands at each tick)."""
+        views = []
+        for a in (self._stage, self._q, self._qd, self._ff):
+            v = a.view()
+            v.flags.writeable = False
+            views.append(v)
+        return JumpTimeline(*views, pd_delay_steps=self.pd_delay_steps)
 
     @property
     def phase(self) -> str:

@@ -385,7 +385,7 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
                     _note_contacts(model, data, ncon, kind, touched)
         if i >= 0:
             t_log[i] = t
-            k_log[i] = ctrl._last_k
+            k_log[i] = ctrl.tick
             qpos_log[i] = data.qpos
             qd_log[i] = data.qvel[da]
             tau_cmd_log[i] = tau_cmd
@@ -396,14 +396,15 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
     wall = time.perf_counter() - wall0
     cpu = time.process_time() - cpu0
     ctrl_t0 = n_stand * CONTROL_DT_S
-    k_ref = np.maximum(k_log - ctrl.pd_delay_steps, 0)  # what the PD tracked
+    tl = ctrl.timeline()
+    k_ref = np.maximum(k_log - tl.pd_delay_steps, 0)  # what the PD tracked
     quat = qpos_log[:, root_q + 3:root_q + 7]
     w, x, y, z = quat.T
     roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
     pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
     log = JumpLog(
-        t_s=t_log - ctrl_t0, stage=ctrl._stage[k_log], q=qpos_log[:, qa], qd=qd_log,
-        q_des=ctrl._q[k_ref], qd_des=ctrl._qd[k_ref], tau_ff=ctrl._ff[k_log], tau_cmd=tau_cmd_log, tau=tau_log,
+        t_s=t_log - ctrl_t0, stage=tl.stage[k_log], q=qpos_log[:, qa], qd=qd_log,
+        q_des=tl.q_des[k_ref], qd_des=tl.qd_des[k_ref], tau_ff=tl.tau_ff[k_log], tau_cmd=tau_cmd_log, tau=tau_log,
         base=np.column_stack([qpos_log[:, root_q], qpos_log[:, root_q + 2], pitch]),
         roll_pitch_deg=np.degrees(np.column_stack([roll, pitch])), ref_t_s=ctrl.jump_start_s,
     )
