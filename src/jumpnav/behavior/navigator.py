@@ -1,23 +1,34 @@
 """The closed navigation loop in one MuJoCo simulation (paper §V and §VII).
 
-Every control step (1 kHz, two 0.5 ms physics steps) the active controller — the walking
-controller (convex-MPC trot / balance stand, :mod:`jumpnav.control.walking`) or the jump
-controller (:mod:`jumpnav.control.jump_controller`) — computes 12 torques, which pass through
-the :class:`~jumpnav.sim.actuation.TorqueLimiter` before MuJoCo steps the 3D robot. Every
-planning tick (``plan_rate_hz``):
+Every control step (1 kHz; MuJoCo steps the physics ``round(1 ms / timestep)`` times in it) the
+active controller — the walking controller (convex-MPC trot / balance stand,
+:mod:`jumpnav.control.walking`) or the jump controller (:mod:`jumpnav.control.jump_controller`)
+— computes 12 torques, which pass through the :class:`~jumpnav.sim.actuation.TorqueLimiter`
+before MuJoCo steps the 3D robot. Every planning tick (``plan_rate_hz``) the navigator runs its
+steps in this order:
 
-    maps (grown as the robot moves)  ->  cell classes (free / low / tall / banned)
-    -> global planner (A*, 0.4 m inflation; replanned when the map or the bans change)
-    -> waypoint 0.3 m ahead, the next low obstacle on the path (measured from the map)
-    -> state machine (walk / stand / jump; jump chosen from the verified-jump library)
-    -> local planner (OSQP) -> walking command (vx, vy, yaw rate)
+    perceive   the tracking camera's pose estimate; a depth frame into the voxel map when due
+    plan       cell classes (free / low / tall / banned) -> global planner (A*, 0.4 m inflation;
+               replanned every ``replan_period_s`` and when the map's bans change)
+    look ahead the waypoint ``lookahead_m`` along the path; the next low obstacle on it, once
+               its measurement has settled
+    decide     square the stance before a take-off; the state machine (walk / stand / jump, the
+               jump chosen from the verified-jump library); bans, landing-zone check, jump start
+    act        the walking command (local planner, OSQP) or the stand
+    stop rules a fall, the goal held, no path for too long
+
+and every control step: torques (walking, the pre-jump joint PD, or the jump controller, whose
+steps are logged for Fig. 6), physics with contact counting, the ``log.npz`` sample. The run's
+state between steps is a :class:`~jumpnav.behavior.nav_state.NavState`; the steps that need no
+simulator are the functions of :mod:`jumpnav.behavior.nav_steps`.
 
 Contacts between any robot geom and any obstacle geom are counted on every physics step; the
 floor is not an obstacle. A fall (trunk too low or tilted over 60°) stops the run.
 
-State for planning and control is the simulator's (no estimator yet; the walking controller
-reads MjData itself). Maps come from a :class:`MapSource` (``update(data, t) -> bool``,
-``maps() -> NavMaps``).
+Maps come from a :class:`~jumpnav.behavior.nav_maps.SensorMapper` (the simulated depth camera's
+clouds placed with the simulated tracking camera's pose). The planners and the state machine
+use the tracking camera's pose estimate; the walking and jump controllers read the simulator's
+state (``MjData``; no estimator).
 """
 
 from __future__ import annotations
@@ -32,79 +43,54 @@ import mujoco
 import numpy as np
 from scipy import ndimage
 
+from jumpnav.behavior.contacts import count_contacts, geom_masks, geom_namer
 from jumpnav.behavior.jump_library import JumpEntry, JumpLibrary
 from jumpnav.behavior.nav_maps import (LOW, TALL, ClassifyConfig, NavMaps, SensorMapper, classify,
                                        window_cells)
+from jumpnav.behavior.nav_state import JumpRecord, LoopTiming, NavState
+from jumpnav.behavior.nav_steps import (CONTROL_DT_S, fall_criteria, loop_timing, machine_speed, needs_replan,
+                                        relaxed_through_sills, settle_obstacle, stand_command, stop_rule, summarise)
 from jumpnav.behavior.obstacles import obstacle_ahead
+from jumpnav.behavior.stance import SQUARE_STEP_S, SQUARE_TOL_M, SQUARE_TRIES, home_feet_m, out_of_square_m
 from jumpnav.behavior.state_machine import Mode, ObstacleAhead, Phase, StateMachine, StateMachineConfig
-from jumpnav.control.fall import FallCriteria, fall_reason
-from jumpnav.control.jump_controller import STAGES, JumpController
+from jumpnav.control.fall import fall_reason
 from jumpnav.control.joint_pd import joint_pd
+from jumpnav.control.jump_controller import STAGES, JumpController
 from jumpnav.control.jump_gains import JumpGains
 from jumpnav.control.jump_reference import load_reference
-from jumpnav.control.walking import VelocityCommand, WalkingController, rpy_from_rotation, wrap_angle
+from jumpnav.control.walking import VelocityCommand, WalkingController, rpy_from_rotation
 from jumpnav.errors import SolveError
-from jumpnav.validation import require_positive
 from jumpnav.planning.global_planner import GlobalPlanner, GlobalPlannerConfig, waypoint_ahead
 from jumpnav.planning.local_planner import LocalPlanner, LocalPlannerConfig
+from jumpnav.robot.mjcf import home_qpos, load
 from jumpnav.robot.params import RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex
-from jumpnav.sim.jump_sim import STAND_KD, STAND_KP, JumpLog
-from jumpnav.robot.mjcf import home_qpos, load
+from jumpnav.sim.jump_sim import STAND_KD, STAND_KP
+from jumpnav.validation import require_positive
 from jumpnav.world import World, obstacle_geom_ids, world_params, world_scene_mjcf
 
-CONTROL_DT_S = 0.001  # control step [s] (1 kHz)
-LOG_DT_S = 0.01  # log.npz sample period [s]
 UNSEEN_GROW_CELLS = 2  # unknown cells this close to a tall cell count as tall for planning [cells]
 PRE_JUMP_PD_S = 0.5  # joint-PD stand at the standing pose before the jump controller starts [s]
-SQUARE_TOL_M = 0.004
-"""Before a jump the feet must stand this near their places in the standing pose, relative to
-the trunk (horizontal, the mean offset removed) [m]: the jump is planned and verified from
-square feet under the hips. The walk stops on its last footholds (up to ~1 cm off at
-0.15 m/s) and the stand turns the trunk over them, and MuJoCo's feet do not slide back under
-the crouch: feet 0.7 cm out of square yawed and rolled the trunk 10 deg in the flight, and it
-fell after the landing (the wall-window test world)."""
-SQUARE_STEP_S = 0.6  # stepping in place (walk, zero command) to square the stance [s]
-SQUARE_TRIES = 3  # at most this many square-up steps per take-off
-JUMP_FALL = FallCriteria(min_height_m=0.06)  # fall criteria while jumping (trunk at 6 cm: on the floor)
-JUMP_LOG_FIELDS = ("t_s", "stage", "q", "qd", "q_des", "qd_des", "tau_ff", "tau_cmd", "tau", "base", "roll_pitch_deg")
-
-
-def _feet_in_trunk(data: mujoco.MjData, idx: RobotIndex) -> np.ndarray:
-    R = data.xmat[idx.trunk_body].reshape(3, 3)
-    return (data.geom_xpos[idx.foot_geoms] - data.xpos[idx.trunk_body]) @ R
-
-
-def home_feet_m(model: mujoco.MjModel, idx: RobotIndex, params: RobotParams) -> np.ndarray:
-    """(4, 3) foot centres in the trunk frame in the standing pose [m], FL FR RL RR."""
-    d = mujoco.MjData(model)
-    d.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 7] = home_qpos(params)[:7]
-    d.qpos[idx.qpos_adr] = home_qpos(params)[7:]
-    mujoco.mj_kinematics(model, d)
-    return _feet_in_trunk(d, idx)
-
-
-def out_of_square_m(data: mujoco.MjData, idx: RobotIndex, feet_home: np.ndarray) -> float:
-    """Largest horizontal distance of a foot from its standing-pose place under the trunk, the
-    feet's mean offset removed [m] (0: the four feet stand as in the standing pose)."""
-    dev = (_feet_in_trunk(data, idx) - feet_home)[:, :2]
-    return float(np.max(np.linalg.norm(dev - dev.mean(axis=0), axis=1)))
+JUMP_DONE_SPEED_MPS = 0.1  # a finished jump has landed below this planar speed [m/s] ...
+JUMP_DONE_YAW_RATE_RPS = 0.3  # ... and this yaw rate [rad/s]
 
 
 @dataclass(frozen=True)
 class NavigatorConfig:
-    """plan_rate_hz: planning ticks per second; walking_rate_hz: rate of the walking controller's
-    leg control (500 Hz, its documented lower end; the torques are re-clamped by the
-    TorqueLimiter at every 1 kHz step with the current joint speeds; the jump controller runs at
-    1 kHz); replan_period_s: least time between A* runs
-    unless the bans change [s]; goal_tolerance_m: reached within [m]; max_sim_time_s: give up
-    after (None: 40 s + 4 s per metre of straight-line distance); no_path_patience_s: stop after
-    this long without a path [s]; sensor_range_m: how far the map grows around the robot [m];
-    walking_only: never jump (every low obstacle is untraversable); obstacle_settle_s: a low
-    obstacle's measurement must stay the same this long before a jump is chosen for it [s]; the simulated
-    depth and tracking cameras always feed the voxel map, and the planners use the tracking
-    camera's pose; perfect_sensing: cameras without noise or drift; seed: sensor noise seed."""
+    """Options of one navigation run.
+
+    plan_rate_hz: planning ticks per second; walking_rate_hz: rate of the walking controller's
+    leg control (:mod:`jumpnav.control.walking` recommends 1 kHz and allows 500 Hz; the torques
+    are re-clamped by the TorqueLimiter at every 1 kHz step with the current joint speeds; the
+    jump controller runs at 1 kHz); replan_period_s: least time between A* runs unless the bans
+    change [s]; goal_tolerance_m: reached within [m]; max_sim_time_s: give up after (None: 40 s
+    + 4 s per metre of straight-line distance); no_path_patience_s: stop after this long
+    without a path [s]; sensor_range_m: validated but not read by the loop [m] (the maps cover
+    the world's bounds; the depth camera's own range limits what it sees); walking_only: never
+    jump (every low obstacle is untraversable); obstacle_settle_s: a low obstacle's measurement
+    must stay the same this long before a jump is chosen for it [s]; perfect_sensing: the
+    simulated depth and tracking cameras without noise or drift; seed: sensor noise seed."""
 
     plan_rate_hz: float = 20.0
     walking_rate_hz: float = 500.0
@@ -127,22 +113,6 @@ class NavigatorConfig:
 
 
 @dataclass
-class Snapshot:
-    """What the paper's Fig. 5 shows at one moment."""
-
-    label: str
-    t: float
-    pose: np.ndarray
-    classes: np.ndarray
-    maps: NavMaps
-    path: np.ndarray
-    local_plan: np.ndarray
-    waypoint: np.ndarray
-    yaw_des: float
-    mode: int
-
-
-@dataclass
 class NavResult:
     """summary (the summary.json object), log (the log.npz arrays), snapshots (Fig. 5), events,
     jump_logs (one :class:`jumpnav.sim.jump_sim.JumpLog` per jump, for Fig. 6)."""
@@ -155,30 +125,20 @@ class NavResult:
     jump_logs: list = field(default_factory=list)
 
 
+@dataclass(frozen=True)
+class TrunkReading:
+    """The trunk at the start of a control step, from the simulator: ``pos`` [m] and ``R`` (views
+    into ``MjData``, valid until the next physics step) and ``rpy`` [rad]."""
+
+    pos: np.ndarray
+    R: np.ndarray
+    rpy: np.ndarray
+
+
 def navigation_model(world: World, params: RobotParams) -> mujoco.MjModel:
     """The world's MuJoCo scene (the robot's contact model, `robot.mjcf.CONTACT_TIMECONST_S`, is
     the one the jumps are verified with, so a verified jump meets the same floor here)."""
     return load(world_scene_mjcf(world, world_params(world, params)))
-
-
-def geom_masks(model: mujoco.MjModel, idx: RobotIndex, obstacle_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    robot = np.zeros(model.ngeom, dtype=bool)
-    robot[idx.robot_geoms] = True
-    obst = np.zeros(model.ngeom, dtype=bool)
-    obst[obstacle_ids] = True
-    return robot, obst
-
-
-def count_contacts(data: mujoco.MjData, robot: np.ndarray, obst: np.ndarray) -> tuple[int, set]:
-    """Contacts between a robot geom and an obstacle geom in ``data`` (count, geom id pairs)."""
-    if data.ncon == 0:
-        return 0, set()
-    g1 = data.contact.geom1[: data.ncon]
-    g2 = data.contact.geom2[: data.ncon]
-    hit = (robot[g1] & obst[g2]) | (robot[g2] & obst[g1])
-    if not hit.any():
-        return 0, set()
-    return int(hit.sum()), {(int(min(a, b)), int(max(a, b))) for a, b in zip(g1[hit], g2[hit])}
 
 
 def start_contacts(world: World, params: RobotParams) -> int:
@@ -192,7 +152,8 @@ def start_contacts(world: World, params: RobotParams) -> int:
 
 
 class Navigator:
-    """One closed-loop run of a world (see the module docstring)."""
+    """One closed-loop run of a world (see the module docstring): :meth:`run` steps the loop;
+    each step is a method that reads and changes a :class:`NavState`."""
 
     def __init__(self, world: World, params: RobotParams, library: JumpLibrary | None,
                  cfg: NavigatorConfig | None = None, progress: Callable[[str], None] | None = None,
@@ -209,6 +170,8 @@ class Navigator:
         mujoco.mj_forward(self.model, self.data)
         self.idx = RobotIndex.from_model(self.model)
         self.obstacle_ids = obstacle_geom_ids(self.model, world)
+        self.robot_mask, self.obstacle_mask = geom_masks(self.model, self.idx, self.obstacle_ids)
+        self.goal = np.array(world.goal_m, float)
         self.gp = GlobalPlanner(self.cfg.global_planner)
         self.lp = LocalPlanner(self.cfg.local_planner)
         self.sm = StateMachine(self._select_jump, self.cfg.state_machine)
@@ -217,12 +180,15 @@ class Navigator:
                                    max_jump_sill_m=self.cfg.classify.max_jump_sill_m)
         self.limiter = TorqueLimiter(self.params)
         self.walking = WalkingController(self.params, self.model)
+        self.feet_home = home_feet_m(self.model, self.idx, self.params)
+        self.q_stand = home_qpos(self.params)[7:]
+        self.q_stand.setflags(write=False)  # shared by the pre-jump PD and every jump controller
         self.banned = np.zeros(self.mapper.maps().shape, dtype=bool)
         self._references: dict[str, object] = {}
         self.jump_selection_wall_s = 0.0  # wall time spent choosing (optimizing, verifying) jumps
         self.events: list[dict] = []
 
-    # -- jump selection -------------------------------------------------------------------
+    # -- helpers ---------------------------------------------------------------------------
     def _select_jump(self, ob: ObstacleAhead) -> JumpEntry | None:
         if self.cfg.walking_only or self.library is None:
             return None
@@ -242,8 +208,14 @@ class Navigator:
         self.events.append({"t": round(t, 3), "event": text})
         self.progress(f"  t={t:6.2f} s  {text}")
 
-    # -- planning -------------------------------------------------------------------------
+    def _trunk(self) -> TrunkReading:
+        """The trunk's position and orientation now, from the simulator."""
+        d, idx = self.data, self.idx
+        R = d.xmat[idx.trunk_body].reshape(3, 3)
+        return TrunkReading(d.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 3], R, rpy_from_rotation(R))
+
     def _occupancy(self, maps: NavMaps) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(cell classes, padded occupancy grid, padded window-sill cells) for the global planner."""
         classes = classify(maps, self.cfg.classify, self.banned)
         occupied = classes == TALL
         # unseen cells right next to a tall obstacle are taken as more of it (the far side of a
@@ -260,348 +232,293 @@ class Navigator:
         jump = np.pad(window_cells(maps, classes), 1, constant_values=False)
         return classes, occ, jump
 
+    # -- the loop --------------------------------------------------------------------------
     def run(self) -> NavResult:
-        cfg, model, data, idx = self.cfg, self.model, self.data, self.idx
-        world = self.world
-        robot_mask, obst_mask = geom_masks(model, idx, self.obstacle_ids)
-        goal = np.array(world.goal_m, float)
-        start_xy = np.array(world.start[:2], float)
-        max_t = cfg.max_sim_time_s or 40.0 + 4.0 * float(np.linalg.norm(goal - start_xy))
-        substeps = max(1, round(CONTROL_DT_S / model.opt.timestep))
-        plan_every = max(1, round(1.0 / (cfg.plan_rate_hz * CONTROL_DT_S)))
-        log_every = max(1, round(LOG_DT_S / CONTROL_DT_S))
-        walk_every = max(1, round(1.0 / (cfg.walking_rate_hz * CONTROL_DT_S)))
-        tau = None
-        self.walking.reset(data, 0.0)
-        res = self.gp.cfg.resolution_m
-
-        path = np.zeros((0, 2))
-        ob_seen = (0.0, None)
-        last_plan_t = -1e9
-        last_banned = 0
-        no_path_since = None
-        no_path_reason = ""
-        cmd = VelocityCommand()
-        decision = None
-        jc: JumpController | None = None
-        jump_t0 = 0.0
-        square_until, squares = -1.0, 0
-        feet_home = home_feet_m(model, idx, self.params)
-        jump_logs: list[dict] = []
-        jumps, falls = 0, 0
-        contacts, contact_pairs = 0, set()
-        pair_steps: dict = {}
-        fall = None
-        reason = ""
-        reached = False
-        goal_since = None
-        local_plan = np.zeros((0, 3))
-        waypoint = start_xy.copy()
-        snapshots: list[Snapshot] = []
-        snap_labels: set[str] = set()
-        log = {k: [] for k in ("t", "base_pos", "base_rpy", "mode", "waypoint", "cmd", "base_vel")}
-        plan_times, lp_times = [], []
-        flight_seen = False
-        path_length = 0.0
-        prev_xy = start_xy.copy()
-        classes = None
-        maps = None
+        """Simulate until a stop rule fires or the time limit passes; the summary, logs,
+        snapshots and events of the run."""
+        timing = loop_timing(self.cfg, self.model.opt.timestep, self.world.start[:2], self.goal)
+        st = NavState.at_start(self.world.start[:2])
+        self.walking.reset(self.data, 0.0)
         wall0 = time.perf_counter()
-        n_steps = int(round(max_t / CONTROL_DT_S))
-        k = 0
-        for k in range(n_steps):
+        for k in range(timing.n_steps):
             t = k * CONTROL_DT_S
-            pos = data.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 3]
-            R = data.xmat[idx.trunk_body].reshape(3, 3)
-            rpy = rpy_from_rotation(R)
-            if k % plan_every == 0:
-                tp = time.perf_counter()
-                in_jump = decision is not None and decision.mode == Mode.JUMP
-                if isinstance(self.mapper, SensorMapper):
-                    self.mapper.update(data)
-                    pose = self.mapper.pose()
-                    ve = self.mapper.estimate
-                    v, wz = np.array(ve.velocity_m_s), ve.yaw_rate_rad_s
-                else:
-                    pose = np.array([pos[0], pos[1], rpy[2]])
-                    v = data.qvel[idx.root_dof_adr:idx.root_dof_adr + 3]
-                    wz = (R @ data.qvel[idx.root_dof_adr + 3:idx.root_dof_adr + 6])[2]
-                    if not in_jump:
-                        self.mapper.update(pose[:2])
-                speed = float(np.linalg.norm(v[:2]))
-                if not in_jump and (t - last_plan_t >= cfg.replan_period_s or int(self.banned.sum()) != last_banned
-                                    or not len(path) or maps is None):
-                    maps = self.mapper.maps()
-                    classes, occ, jump_cells = self._occupancy(maps)
-                    origin_pad = (maps.origin_m[0] - res, maps.origin_m[1] - res)
-                    gpath = self.gp.plan(occ, jump_cells, origin_pad, pose[:2], goal)
-                    if not gpath.found and jump_cells.any():
-                        # a window's far side is often shadowed by its sill from a distance (no floor
-                        # seen behind it, so no room is assumed there): plan through the tall cells
-                        # right behind a sill until the robot has seen it from close by; the landing
-                        # zone is checked on the map before any jump
-                        frame = ndimage.binary_dilation(jump_cells, structure=np.ones((3, 3), bool))
-                        relaxed = occ & ~(frame & ~np.pad(self.banned, 1, constant_values=True))
-                        relaxed[0, :] = relaxed[-1, :] = True
-                        relaxed[:, 0] = relaxed[:, -1] = True
-                        gpath = self.gp.plan(relaxed, jump_cells, origin_pad, pose[:2], goal)
-                    last_plan_t, last_banned = t, int(self.banned.sum())
-                    if gpath.found:
-                        path = gpath.xy
-                        no_path_since = None
-                    else:
-                        path = np.zeros((0, 2))
-                        no_path_reason = gpath.reason
-                        if no_path_since is None:
-                            no_path_since = t
-                            self._event(t, f"no path: {gpath.reason}")
-                ob, ob_cells = (None, None)
-                wp = None
-                if len(path) and not in_jump:
-                    wp, _ = waypoint_ahead(path, pose[:2], cfg.global_planner.lookahead_m)
-                    ob, ob_cells = obstacle_ahead(path, classes, maps, cfg.state_machine.detect_distance_m,
-                                                  getattr(self.mapper, "low_points", None),
-                                                  getattr(self.mapper, "overhead_points", None))
-                    # decide on an obstacle only once its measurement has settled: the same
-                    # obstacle, sill and clearance within 1 cm, for obstacle_settle_s
-                    if ob is not None:
-                        prev = ob_seen[1]
-                        same = (prev is not None and np.linalg.norm(prev.center_xy - ob.center_xy) < 0.1
-                                and abs(prev.sill_m - ob.sill_m) < 0.01
-                                and (abs(prev.clearance_m - ob.clearance_m) < 0.01
-                                     or (math.isinf(prev.clearance_m) and math.isinf(ob.clearance_m))))
-                        if not same:
-                            ob_seen = (t, ob)
-                        elif t - ob_seen[0] < cfg.obstacle_settle_s:
-                            ob_seen = (ob_seen[0], ob)
-                        if t - ob_seen[0] < cfg.obstacle_settle_s:
-                            ob, ob_cells = None, None
-                    else:
-                        ob_seen = (t, None)
-                jump_finished = jc is not None and jc.done and speed < 0.1 and abs(wz) < 0.3
-                still = self.walking.standing_still() if self.walking.mode == "stand" else False
-                if decision is not None and decision.phase == Phase.PRE_JUMP:
-                    off = (out_of_square_m(data, idx, feet_home)
-                           if still and t >= square_until and squares < SQUARE_TRIES else 0.0)
-                    if off > SQUARE_TOL_M:
-                        self.walking.set_mode("walk")
-                        square_until, squares = t + SQUARE_STEP_S, squares + 1
-                        self._event(t, f"stance out of square (a foot {off * 1000:.1f} mm off its place under the "
-                                       "trunk): stepping in place")
-                    still = still and t >= square_until
-                elif squares:
-                    squares = 0
-                decision = self.sm.step(t, pose, speed if still or decision is None or decision.mode != Mode.STAND
-                                        else max(speed, 1.0), wp, goal, ob, jump_finished)
-                if decision.untraversable is not None and ob_cells is not None:
-                    self.banned[ob_cells[:, 0], ob_cells[:, 1]] = True
-                    u = decision.untraversable
-                    self._event(t, f"no verified jump for the obstacle at ({u.center_xy[0]:.2f}, {u.center_xy[1]:.2f}): "
-                                   f"sill {u.sill_m:.2f} m, depth {u.depth_m:.2f} m, clearance {u.clearance_m:.2f} m; "
-                                   "marked untraversable")
-                if decision.event:
-                    self._event(t, decision.event)
-                    if decision.phase == Phase.APPROACH and decision.jump is not None:
-                        o = decision.obstacle
-                        self._event(t, f"jump chosen for sill {o.sill_m:.2f} m, depth {o.depth_m:.2f} m, clearance "
-                                       f"{o.clearance_m:.2f} m: cached jump sill {decision.jump.sill_m:.2f} m, head "
-                                       f"{decision.jump.head_m:.2f} m, depth {decision.jump.depth_m:.2f} m")
-                        self._snap(snapshots, snap_labels, "b_prepare", t, pose, classes, maps, path, local_plan,
-                                   decision)
-                    if decision.phase == Phase.JUMP:
-                        maps = self.mapper.maps()
-                        classes, _, _ = self._occupancy(maps)
-                        blocked = landing_zone_blocked(decision.obstacle, decision.jump, classes, maps)
-                        if blocked:
-                            ob_cells = component_cells_near(classes, maps, decision.obstacle)
-                            self.banned[ob_cells[:, 0], ob_cells[:, 1]] = True
-                            self._event(t, f"jump called off: {blocked}; the obstacle is marked untraversable")
-                            self.sm.abort(t)
-                            path = np.zeros((0, 2))
-                            decision = dataclasses.replace(decision, mode=Mode.STAND, phase=Phase.POST_JUMP)
-                    if decision.phase == Phase.JUMP:
-                        entry = decision.jump
-                        jc = JumpController(self.params, self._reference(entry), JumpGains())
-                        q_now = data.qpos[idx.qpos_adr]
-                        dq = np.abs(q_now - home_qpos(self.params)[7:])
-                        self._event(t, f"jump starts: trunk at ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) m, yaw "
-                                       f"{math.degrees(rpy[2]):.1f} deg; take-off point ({decision.waypoint_xy[0]:.3f}, "
-                                       f"{decision.waypoint_xy[1]:.3f}); largest joint offset from the standing pose "
-                                       f"{dq.max():.3f} rad")
-                        # the jump starts as it was verified: from the standing pose held by a joint PD
-                        # (the MPC stand leaves the legs a little off it), then the crouch
-                        jump_t0 = t + PRE_JUMP_PD_S
-                        jc.start(jump_t0, q_stand=home_qpos(self.params)[7:])
-                        jc.bind(model)
-                        jlog = {k: [] for k in JUMP_LOG_FIELDS}
-                        jlog["ref_t_s"] = jump_t0 + jc.jump_start_s
-                        jump_logs.append(jlog)
-                        jumps += 1
-                        flight_seen = False
-                    if decision.phase == Phase.POST_JUMP:
-                        self.walking.reset(data, t)
-                        self.lp.reset()
-                        jc = None
-                        path = np.zeros((0, 2))
-                    if decision.phase == Phase.GOAL:
-                        goal_since = t
-                # the walking command
-                if decision.mode == Mode.WALK:
-                    if self.walking.requested_mode != "walk" and self.walking.mode != "standup":
-                        self.walking.set_mode("walk")
-                    try:
-                        lp = self.lp.solve(pose, cmd.as_array(), decision.waypoint_xy, decision.yaw_des,
-                                           command_at_s=plan_every * CONTROL_DT_S)
-                        cmd = VelocityCommand(lp.vx_mps, lp.vy_mps, lp.yaw_rate_rps)
-                        local_plan = lp.p
-                        lp_times.append(lp.solve_time_s)
-                    except SolveError as e:
-                        self._event(t, f"local planner: {e}; stopping this tick")
-                        cmd = VelocityCommand()
-                elif decision.mode == Mode.STAND:
-                    cmd = VelocityCommand()
-                    if t < square_until:  # stepping in place: turn to the take-off yaw on the steps
-                        cmd = VelocityCommand(0.0, 0.0, float(np.clip(2.0 * wrap_angle(decision.yaw_des - pose[2]),
-                                                                      -0.5, 0.5)))
-                    if self.walking.requested_mode != "stand" and t >= square_until:
-                        yaw_hold = decision.yaw_des if decision.phase == Phase.PRE_JUMP else None
-                        self.walking.set_mode("stand", yaw=yaw_hold)
-                waypoint = decision.waypoint_xy
-                if "a_walk" not in snap_labels and decision.mode == Mode.WALK and t > 2.0 and len(path) and \
-                        gpath_detour(path, goal):
-                    self._snap(snapshots, snap_labels, "a_walk", t, pose, classes, maps, path, local_plan, decision)
-                if decision.phase == Phase.WALK and jumps > 0 and "d_after" not in snap_labels and len(path):
-                    self._snap(snapshots, snap_labels, "d_after", t, pose, classes, maps, path, local_plan, decision)
-                # stop conditions
-                # in a jump the trunk crouches low on purpose (take-off, landing): there only the tilt
-                # and a trunk on the floor count as a fall
-                crit = JUMP_FALL if decision.mode == Mode.JUMP else FallCriteria()
-                fall = fall_reason(float(pos[2]), R, crit) if self.walking.mode != "standup" else None
-                if fall is not None:
-                    falls += 1
-                    reason = f"fell: {fall}"
-                    self._event(t, reason)
-                    break
-                if decision.phase == Phase.GOAL and goal_since is not None and t - goal_since > 0.5:
-                    d = float(np.linalg.norm(goal - pose[:2]))
-                    reached = d <= cfg.goal_tolerance_m
-                    reason = "goal reached" if reached else f"stopped {d:.2f} m from the goal"
-                    break
-                if no_path_since is not None and t - no_path_since > cfg.no_path_patience_s:
-                    reason = f"unreachable: {no_path_reason}"
-                    break
-                plan_times.append(time.perf_counter() - tp)
-            # control
-            if decision is not None and decision.mode == Mode.JUMP and jc is not None and t < jump_t0:
-                tau = joint_pd(data.qpos[idx.qpos_adr], data.qvel[idx.dof_adr], home_qpos(self.params)[7:], 0.0,
-                               STAND_KP, STAND_KD)
-            elif decision is not None and decision.mode == Mode.JUMP and jc is not None:
-                tau = jc.compute(data, t)
-                q_des, qd_des, ff, _kp, _kd = jc.desired(t)
-                jl = jump_logs[-1]
-                applied = self.limiter.clamp(tau, data.qvel[idx.dof_adr])
-                jl["t_s"].append(t)
-                jl["stage"].append(STAGES.index(jc.phase))
-                jl["q"].append(data.qpos[idx.qpos_adr].copy())
-                jl["qd"].append(data.qvel[idx.dof_adr].copy())
-                jl["q_des"].append(q_des.copy())
-                jl["qd_des"].append(qd_des.copy())
-                jl["tau_ff"].append(ff.copy())
-                jl["tau_cmd"].append(np.array(tau))
-                jl["tau"].append(applied)
-                jl["base"].append([pos[0], pos[2], rpy[1]])
-                jl["roll_pitch_deg"].append(np.degrees(rpy[:2]))
-                if not flight_seen and jc.phase == "flight":
-                    flight_seen = True
-                    pose_now = np.array([pos[0], pos[1], rpy[2]])
-                    self._snap(snapshots, snap_labels, "c_flight", t, pose_now, classes, maps, path, local_plan, decision)
-            elif k % walk_every == 0 or tau is None:
-                tau = self.walking.compute(data, t, cmd)
-            self.idx.set_torques(data, self.limiter.clamp(tau, data.qvel[idx.dof_adr]))
-            for _ in range(substeps):
-                mujoco.mj_step(model, data)
-                n, pairs = count_contacts(data, robot_mask, obst_mask)
-                if n:
-                    for pr in pairs:
-                        pair_steps[pr] = pair_steps.get(pr, 0) + 1
-                    if not contacts:
-                        names = sorted({mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or str(g)
-                                        for pr in pairs for g in pr})
-                        self._event(t, f"collision: {', '.join(names)}")
-                    contacts += n
-                    contact_pairs |= pairs
-            if self.frame_cb is not None:
-                self.frame_cb(model, data, t)
-            if k % log_every == 0:
-                p = data.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 3].copy()
-                log["t"].append(t)
-                log["base_pos"].append(p)
-                log["base_rpy"].append(rpy_from_rotation(data.xmat[idx.trunk_body].reshape(3, 3)))
-                log["mode"].append(int(decision.mode) if decision is not None else 0)
-                log["waypoint"].append(np.asarray(waypoint, float)[:2].copy())
-                log["cmd"].append(cmd.as_array())
-                log["base_vel"].append(data.qvel[idx.root_dof_adr:idx.root_dof_adr + 3].copy())
-                path_length += float(np.linalg.norm(p[:2] - prev_xy))
-                prev_xy = p[:2].copy()
+            trunk = self._trunk()
+            if k % timing.plan_every == 0 and self._planning_tick(st, t, trunk, timing):
+                break
+            self._control_step(st, k, t, trunk, timing)
         else:
-            reason = f"timeout after {max_t:.0f} s of simulated time"
-        wall = time.perf_counter() - wall0
+            st.reason = f"timeout after {timing.max_t_s:.0f} s of simulated time"
+        return self._finish(st, time.perf_counter() - wall0)
+
+    def _planning_tick(self, st: NavState, t: float, trunk: TrunkReading, timing: LoopTiming) -> bool:
+        """One planning tick's steps; True when a stop rule ends the run."""
+        tp = time.perf_counter()
+        in_jump = st.jumping
+        pose, speed, yaw_rate = self._perceive()
+        if needs_replan(st, t, self.cfg.replan_period_s, int(self.banned.sum())):
+            self._plan(st, t, pose)
+        wp, ob, ob_cells = (None, None, None) if in_jump else self._look_ahead(st, t, pose)
+        self._decide(st, t, pose, speed, yaw_rate, wp, ob)
+        self._handle_decision(st, t, pose, trunk, ob_cells)
+        self._act(st, t, pose, timing)
+        self._milestone_snapshots(st, t, pose)
+        if self._check_stop(st, t, pose, trunk):
+            return True
+        st.plan_times_s.append(time.perf_counter() - tp)
+        return False
+
+    # -- perceive / plan / look ahead --------------------------------------------------------
+    def _perceive(self) -> tuple[np.ndarray, float, float]:
+        """The tracking camera's (x, y, yaw) [m, rad], planar speed [m/s] and yaw rate [rad/s];
+        a depth frame goes into the map when one is due."""
+        self.mapper.update(self.data)
+        pose = self.mapper.pose()
+        est = self.mapper.estimate
+        return pose, float(np.linalg.norm(np.array(est.velocity_m_s)[:2])), est.yaw_rate_rad_s
+
+    def _plan(self, st: NavState, t: float, pose: np.ndarray) -> None:
+        """Read the maps, classify the cells and run the global planner; when no path exists but
+        a window sill is on the map, plan again through its shadowed far side."""
+        st.maps = self.mapper.maps()
+        st.classes, occ, jump_cells = self._occupancy(st.maps)
+        res = self.gp.cfg.resolution_m
+        origin_pad = (st.maps.origin_m[0] - res, st.maps.origin_m[1] - res)
+        gpath = self.gp.plan(occ, jump_cells, origin_pad, pose[:2], self.goal)
+        if not gpath.found and jump_cells.any():
+            gpath = self.gp.plan(relaxed_through_sills(occ, jump_cells, self.banned), jump_cells, origin_pad,
+                                 pose[:2], self.goal)
+        st.last_plan_t, st.last_banned = t, int(self.banned.sum())
+        if gpath.found:
+            st.path = gpath.xy
+            st.no_path_since = None
+            return
+        st.path = np.zeros((0, 2))
+        st.no_path_reason = gpath.reason
+        if st.no_path_since is None:
+            st.no_path_since = t
+            self._event(t, f"no path: {gpath.reason}")
+
+    def _look_ahead(self, st: NavState, t: float, pose: np.ndarray):
+        """(waypoint, settled obstacle ahead, its cells) on the path; all None without a path."""
+        if not len(st.path):
+            return None, None, None
+        cfg = self.cfg
+        wp, _ = waypoint_ahead(st.path, pose[:2], cfg.global_planner.lookahead_m)
+        ob, ob_cells = obstacle_ahead(st.path, st.classes, st.maps, cfg.state_machine.detect_distance_m,
+                                      self.mapper.low_points, self.mapper.overhead_points)
+        st.seen_since, st.seen, settled = settle_obstacle(st.seen_since, st.seen, ob, t, cfg.obstacle_settle_s)
+        if not settled:
+            ob, ob_cells = None, None
+        return wp, ob, ob_cells
+
+    # -- decide ------------------------------------------------------------------------------
+    def _square_stance(self, st: NavState, t: float, still: bool) -> bool:
+        """Before a take-off, step in place while the feet are out of square (at most
+        ``SQUARE_TRIES`` times); returns whether the robot counts as standing still."""
+        if st.decision is not None and st.decision.phase == Phase.PRE_JUMP:
+            off = (out_of_square_m(self.data, self.idx, self.feet_home)
+                   if still and t >= st.square_until and st.squares < SQUARE_TRIES else 0.0)
+            if off > SQUARE_TOL_M:
+                self.walking.set_mode("walk")
+                st.square_until, st.squares = t + SQUARE_STEP_S, st.squares + 1
+                self._event(t, f"stance out of square (a foot {off * 1000:.1f} mm off its place under the "
+                               "trunk): stepping in place")
+            return still and t >= st.square_until
+        st.squares = 0
+        return still
+
+    def _decide(self, st: NavState, t: float, pose, speed: float, yaw_rate: float, wp, ob) -> None:
+        """Square the stance if needed, then one state machine step."""
+        jump_finished = (st.jc is not None and st.jc.done and speed < JUMP_DONE_SPEED_MPS
+                         and abs(yaw_rate) < JUMP_DONE_YAW_RATE_RPS)
+        still = self.walking.standing_still() if self.walking.mode == "stand" else False
+        still = self._square_stance(st, t, still)
+        st.decision = self.sm.step(t, pose, machine_speed(speed, still, st.decision), wp, self.goal, ob,
+                                   jump_finished)
+
+    def _handle_decision(self, st: NavState, t: float, pose, trunk: TrunkReading, ob_cells) -> None:
+        """Ban an untraversable obstacle; on a phase change, report it and do what the new phase
+        needs (snapshot, landing-zone check and jump start, reset after a jump, goal clock)."""
+        d = st.decision
+        if d.untraversable is not None and ob_cells is not None:
+            self.banned[ob_cells[:, 0], ob_cells[:, 1]] = True
+            u = d.untraversable
+            self._event(t, f"no verified jump for the obstacle at ({u.center_xy[0]:.2f}, {u.center_xy[1]:.2f}): "
+                           f"sill {u.sill_m:.2f} m, depth {u.depth_m:.2f} m, clearance {u.clearance_m:.2f} m; "
+                           "marked untraversable")
+        if not d.event:
+            return
+        self._event(t, d.event)
+        if d.phase == Phase.APPROACH and d.jump is not None:
+            o, j = d.obstacle, d.jump
+            self._event(t, f"jump chosen for sill {o.sill_m:.2f} m, depth {o.depth_m:.2f} m, clearance "
+                           f"{o.clearance_m:.2f} m: cached jump sill {j.sill_m:.2f} m, head "
+                           f"{j.head_m:.2f} m, depth {j.depth_m:.2f} m")
+            st.snapshot("b_prepare", t, pose)
+        if d.phase == Phase.JUMP:
+            self._check_landing_zone(st, t)
+        if st.decision.phase == Phase.JUMP:
+            self._start_jump(st, t, trunk)
+        if st.decision.phase == Phase.POST_JUMP:
+            self.walking.reset(self.data, t)
+            self.lp.reset()
+            st.jc = None
+            st.path = np.zeros((0, 2))
+        if st.decision.phase == Phase.GOAL:
+            st.goal_since = t
+
+    def _check_landing_zone(self, st: NavState, t: float) -> None:
+        """Re-read the map at take-off; when the landing zone is not clear, ban the obstacle and
+        call the jump off (the decision becomes stand, after-jump)."""
+        d = st.decision
+        st.maps = self.mapper.maps()
+        st.classes, _, _ = self._occupancy(st.maps)
+        blocked = landing_zone_blocked(d.obstacle, d.jump, st.classes, st.maps)
+        if not blocked:
+            return
+        ob_cells = component_cells_near(st.classes, st.maps, d.obstacle)
+        self.banned[ob_cells[:, 0], ob_cells[:, 1]] = True
+        self._event(t, f"jump called off: {blocked}; the obstacle is marked untraversable")
+        self.sm.abort(t)
+        st.path = np.zeros((0, 2))
+        st.decision = dataclasses.replace(d, mode=Mode.STAND, phase=Phase.POST_JUMP)
+
+    def _start_jump(self, st: NavState, t: float, trunk: TrunkReading) -> None:
+        """Make the jump controller for the chosen jump. The jump starts as it was verified:
+        from the standing pose held by a joint PD for ``PRE_JUMP_PD_S`` (the MPC stand leaves
+        the legs a little off it), then the crouch."""
+        d, pos, rpy = st.decision, trunk.pos, trunk.rpy
+        st.jc = JumpController(self.params, self._reference(d.jump), JumpGains())
+        dq = np.abs(self.data.qpos[self.idx.qpos_adr] - self.q_stand)
+        self._event(t, f"jump starts: trunk at ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) m, yaw "
+                       f"{math.degrees(rpy[2]):.1f} deg; take-off point ({d.waypoint_xy[0]:.3f}, "
+                       f"{d.waypoint_xy[1]:.3f}); largest joint offset from the standing pose "
+                       f"{dq.max():.3f} rad")
+        st.jump_t0 = t + PRE_JUMP_PD_S
+        st.jc.start(st.jump_t0, q_stand=self.q_stand)
+        st.jc.bind(self.model)
+        st.jump_records.append(JumpRecord(ref_t_s=st.jump_t0 + st.jc.jump_start_s))
+        st.jumps += 1
+        st.flight_seen = False
+
+    # -- act / snapshots / stop rules ----------------------------------------------------------
+    def _act(self, st: NavState, t: float, pose, timing: LoopTiming) -> None:
+        """The walking command for the decided mode: the local planner's towards the waypoint
+        when walking; zero (or a turn on the spot while squaring the stance) when standing."""
+        d = st.decision
+        if d.mode == Mode.WALK:
+            if self.walking.requested_mode != "walk" and self.walking.mode != "standup":
+                self.walking.set_mode("walk")
+            try:
+                lp = self.lp.solve(pose, st.cmd.as_array(), d.waypoint_xy, d.yaw_des,
+                                   command_at_s=timing.plan_every * CONTROL_DT_S)
+                st.cmd = VelocityCommand(lp.vx_mps, lp.vy_mps, lp.yaw_rate_rps)
+                st.local_plan = lp.p
+                st.lp_times_s.append(lp.solve_time_s)
+            except SolveError as e:
+                self._event(t, f"local planner: {e}; stopping this tick")
+                st.cmd = VelocityCommand()
+        elif d.mode == Mode.STAND:
+            st.cmd = stand_command(t, st.square_until, d.yaw_des, pose[2])
+            if self.walking.requested_mode != "stand" and t >= st.square_until:
+                self.walking.set_mode("stand", yaw=d.yaw_des if d.phase == Phase.PRE_JUMP else None)
+        st.waypoint = d.waypoint_xy
+
+    def _milestone_snapshots(self, st: NavState, t: float, pose) -> None:
+        """Fig. 5's "walking around" (the path detours) and "after the jump" snapshots."""
+        d = st.decision
+        if ("a_walk" not in st.snap_labels and d.mode == Mode.WALK and t > 2.0 and len(st.path)
+                and gpath_detour(st.path, self.goal)):
+            st.snapshot("a_walk", t, pose)
+        if d.phase == Phase.WALK and st.jumps > 0 and "d_after" not in st.snap_labels and len(st.path):
+            st.snapshot("d_after", t, pose)
+
+    def _check_stop(self, st: NavState, t: float, pose, trunk: TrunkReading) -> bool:
+        """The stop rules: a fall (not while standing up), then the goal and no-path rules."""
+        fall = None
+        if self.walking.mode != "standup":
+            fall = fall_reason(float(trunk.pos[2]), trunk.R, fall_criteria(st.decision.mode))
+        if fall is not None:
+            st.falls += 1
+            st.reason = f"fell: {fall}"
+            self._event(t, st.reason)
+            return True
+        stop = stop_rule(st, t, float(np.linalg.norm(self.goal - pose[:2])), self.cfg.goal_tolerance_m,
+                         self.cfg.no_path_patience_s)
+        if stop is None:
+            return False
+        st.reason, st.reached = stop
+        return True
+
+    # -- control step ----------------------------------------------------------------------
+    def _control_step(self, st: NavState, k: int, t: float, trunk: TrunkReading, timing: LoopTiming) -> None:
+        """Torques, physics (with contact counting), the frame callback and the log sample."""
+        d, data, idx = st.decision, self.data, self.idx
+        jumping = d is not None and d.mode == Mode.JUMP and st.jc is not None
+        if jumping and t < st.jump_t0:
+            st.tau = joint_pd(data.qpos[idx.qpos_adr], data.qvel[idx.dof_adr], self.q_stand, 0.0,
+                              STAND_KP, STAND_KD)
+        elif jumping:
+            st.tau = st.jc.compute(data, t)
+            self._record_jump_step(st, t, trunk)
+        elif k % timing.walk_every == 0 or st.tau is None:
+            st.tau = self.walking.compute(data, t, st.cmd)
+        idx.set_torques(data, self.limiter.clamp(st.tau, data.qvel[idx.dof_adr]))
+        self._physics(st, t, timing.substeps)
+        if self.frame_cb is not None:
+            self.frame_cb(self.model, data, t)
+        if k % timing.log_every == 0:
+            self._log_sample(st, t)
+
+    def _record_jump_step(self, st: NavState, t: float, trunk: TrunkReading) -> None:
+        """One step of the jump log (Fig. 6) and, at the first flight step, the flight snapshot."""
+        data, idx, jc, pos, rpy = self.data, self.idx, st.jc, trunk.pos, trunk.rpy
+        q_des, qd_des, ff, _kp, _kd = jc.desired(t)
+        st.jump_records[-1].add(
+            t_s=t, stage=STAGES.index(jc.phase), q=data.qpos[idx.qpos_adr].copy(), qd=data.qvel[idx.dof_adr].copy(),
+            q_des=q_des.copy(), qd_des=qd_des.copy(), tau_ff=ff.copy(), tau_cmd=np.array(st.tau),
+            tau=self.limiter.clamp(st.tau, data.qvel[idx.dof_adr]), base=[pos[0], pos[2], rpy[1]],
+            roll_pitch_deg=np.degrees(rpy[:2]))
+        if not st.flight_seen and jc.phase == "flight":
+            st.flight_seen = True
+            st.snapshot("c_flight", t, np.array([pos[0], pos[1], rpy[2]]))
+
+    def _physics(self, st: NavState, t: float, substeps: int) -> None:
+        """``substeps`` MuJoCo steps, counting robot-obstacle contacts after each; the first
+        collision of the run is reported."""
+        for _ in range(substeps):
+            mujoco.mj_step(self.model, self.data)
+            n, pairs = count_contacts(self.data, self.robot_mask, self.obstacle_mask)
+            if st.contacts.add(n, pairs):
+                name = geom_namer(self.model)
+                self._event(t, f"collision: {', '.join(sorted({name(g) for pr in pairs for g in pr}))}")
+
+    def _log_sample(self, st: NavState, t: float) -> None:
+        """One ``log.npz`` sample: the trunk after this step's physics, the decided mode, the
+        waypoint and the walking command."""
+        data, idx = self.data, self.idx
+        st.log.add(t, data.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 3].copy(),
+                   rpy_from_rotation(data.xmat[idx.trunk_body].reshape(3, 3)),
+                   int(st.decision.mode) if st.decision is not None else 0, st.waypoint, st.cmd.as_array(),
+                   data.qvel[idx.root_dof_adr:idx.root_dof_adr + 3].copy())
+
+    # -- summarise -------------------------------------------------------------------------
+    def _finish(self, st: NavState, wall_s: float) -> NavResult:
+        """The end-of-run snapshot, the summary and the result."""
+        data, idx = self.data, self.idx
         sim_t = float(data.time)
         final = data.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 2]
-        dist = float(np.linalg.norm(goal - final))
-        pose_end = np.array([final[0], final[1], rpy_from_rotation(data.xmat[idx.trunk_body].reshape(3, 3))[2]])
-        if decision is not None and maps is not None:
-            self._snap(snapshots, snap_labels, "e_end", sim_t, pose_end, classes, maps, path, local_plan, decision)
-        reached = reached or (dist <= cfg.goal_tolerance_m and falls == 0 and reason == "goal reached")
-        summary = {
-            "world": world.name,
-            "reached_goal": bool(reached and dist <= cfg.goal_tolerance_m),
-            "final_distance_m": round(dist, 4),
-            "sim_time_s": round(sim_t, 3),
-            "wall_time_s": round(wall, 3),  # the whole run, on-demand jump optimization included
-            "realtime_factor": round(sim_t / (wall - self.jump_selection_wall_s), 3)
-            if wall > self.jump_selection_wall_s else None,
-            "jump_selection_wall_s": round(self.jump_selection_wall_s, 3),
-            "jumps": jumps,
-            "falls": falls,
-            "collisions": int(contacts),
-            "collision_geoms": sorted({mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or str(g)
-                                       for pr in contact_pairs for g in pr}),
-            "collision_steps_by_pair": {"/".join(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or str(g)
-                                                 for g in pr): c for pr, c in sorted(pair_steps.items())},
-            "path_length_m": round(path_length, 3),
-            "reason": reason,
-            "payload_kg": self.params.payload.mass_kg if self.params.payload.present else 0.0,
-            "walking_only": cfg.walking_only,
-            "sensing": "simulated depth + tracking cameras -> voxel map"
-            + (" (no noise, no drift)" if cfg.perfect_sensing else ""),
-            "pose_source": "tracking camera (planning); simulator state (walking / jump control)",
-            "planning_tick_ms_median": round(1e3 * float(np.median(plan_times)), 3) if plan_times else None,
-            "local_planner_solve_ms_median": round(1e3 * float(np.median(lp_times)), 3) if lp_times else None,
-            "mpc_solve_ms_median": round(1e3 * float(np.median(self.walking.solve_times_s)), 3)
-            if self.walking.solve_times_s else None,
-            "banned_cells": int(self.banned.sum()),
-        }
-        arrays = {"t": np.array(log["t"]), "base_pos": np.array(log["base_pos"]).reshape(-1, 3),
-                  "base_rpy": np.array(log["base_rpy"]).reshape(-1, 3), "mode": np.array(log["mode"], dtype=np.int8),
-                  "waypoint": np.array(log["waypoint"]).reshape(-1, 2), "cmd": np.array(log["cmd"]).reshape(-1, 3),
-                  "base_vel": np.array(log["base_vel"]).reshape(-1, 3)}
-        jlogs = [JumpLog(ref_t_s=float(j["ref_t_s"]), **{k: np.array(j[k]) for k in JUMP_LOG_FIELDS})
-                 for j in jump_logs if len(j["t_s"])]
-        return NavResult(summary, arrays, snapshots, self.events, world, jlogs)
-
-    @staticmethod
-    def _body_rates(R, v_world, wz, yaw):
-        c, s = math.cos(yaw), math.sin(yaw)
-        return np.array([c * v_world[0] + s * v_world[1], -s * v_world[0] + c * v_world[1], wz])
-
-    def _snap(self, snaps, labels, label, t, pose, classes, maps, path, local_plan, decision) -> None:
-        if label in labels or classes is None:
-            return
-        labels.add(label)
-        snaps.append(Snapshot(label, float(t), np.array(pose, float), classes.copy(), maps, np.array(path),
-                              np.array(local_plan), np.array(decision.waypoint_xy), float(decision.yaw_des),
-                              int(decision.mode)))
+        dist = float(np.linalg.norm(self.goal - final))
+        if st.decision is not None and st.maps is not None:
+            yaw = rpy_from_rotation(data.xmat[idx.trunk_body].reshape(3, 3))[2]
+            st.snapshot("e_end", sim_t, np.array([final[0], final[1], yaw]))
+        payload = self.params.payload.mass_kg if self.params.payload.present else 0.0
+        summary = summarise(st, world_name=self.world.name, cfg=self.cfg, payload_kg=payload, sim_t_s=sim_t,
+                            wall_s=wall_s, selection_wall_s=self.jump_selection_wall_s, final_distance_m=dist,
+                            mpc_solve_times_s=self.walking.solve_times_s, banned_cells=int(self.banned.sum()),
+                            geom_name=geom_namer(self.model))
+        jump_logs = [j for j in (r.jump_log() for r in st.jump_records) if j is not None]
+        return NavResult(summary, st.log.arrays(), st.snapshots, self.events, self.world, jump_logs)
 
 
 def landing_zone_blocked(ob: ObstacleAhead, jump: JumpEntry, classes: np.ndarray, maps: NavMaps) -> str:
