@@ -7,6 +7,10 @@ from __future__ import annotations
 
 import numpy as np
 
+STAND_KP, STAND_KD = 60.0, 2.0
+"""Joint PD of every joint-space stand (before a jump, the jump's final hold, a held pose)
+[N m/rad, N m s/rad]."""
+
 
 def joint_pd(q, qd, q_des, qd_des, kp, kd, tau_ff=0.0) -> np.ndarray:
     """Per-joint PD torque [N m]; every argument broadcasts over the 12 joints."""

@@ -52,9 +52,8 @@ from jumpnav.errors import ParameterError
 from jumpnav.robot.params import JOINTS, LEGS, RobotParams
 from jumpnav.robot.planar import PlanarModel
 from jumpnav.sim.indexing import JUMPNAV_NAMING, RobotIndex, RobotNaming, as_slice
+from jumpnav.sim.stepping import CONTROL_DT_S
 
-CONTROL_DT_S = 0.001
-"""Control period [s] (1 kHz, the paper's rate)."""
 HOLD_AFTER_S = 0.1
 """How long the trunk must be slow before the balance landing hands over to the joint hold [s]."""
 HOLD_POSITION_M = 0.02

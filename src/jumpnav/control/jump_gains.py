@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
+from jumpnav.control.joint_pd import STAND_KD, STAND_KP
 from jumpnav.errors import ParameterError
 
 
@@ -136,7 +137,7 @@ class JumpGains:
     flight: PhaseGains = field(default_factory=lambda: PhaseGains(20.0, 1.0, 20.0, 1.0))
     landing_start: PhaseGains = field(default_factory=lambda: PhaseGains(60.0, 3.0, 60.0, 3.0))
     landing_end: PhaseGains = field(default_factory=lambda: PhaseGains(80.0, 3.0, 80.0, 3.0))
-    stand: PhaseGains = field(default_factory=lambda: PhaseGains(60.0, 2.0, 60.0, 2.0))
+    stand: PhaseGains = field(default_factory=lambda: PhaseGains(STAND_KP, STAND_KD, STAND_KP, STAND_KD))
     abad_kp: float = 40.0
     abad_kd: float = 1.0
     landing_ff_scale: float = 1.0

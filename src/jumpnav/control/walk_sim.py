@@ -1,8 +1,8 @@
 """Run the walking controller in MuJoCo and log what happened (the physics behind ``jumpnav walk``).
 
 The loop is the one a caller of :class:`~jumpnav.control.walking.WalkingController` writes:
-read ``data``, ``tau = ctrl.compute(data, t, cmd)``, clamp with the torque limiter, write ``ctrl``,
-step MuJoCo twice (0.5 ms steps, 1 kHz control). Measured velocities are the trunk's, in its
+``tau = ctrl.compute(data, t, cmd)``, then one :meth:`jumpnav.sim.stepping.Stepper.tick` (the
+torque limits, two 0.5 ms physics steps at 1 kHz control). Measured velocities are the trunk's, in its
 heading frame; a fall ends the run and is reported.
 """
 
@@ -22,8 +22,10 @@ from jumpnav.errors import ParameterError
 from jumpnav.robot.mjcf import build_scene_model
 from jumpnav.robot.params import LEGS, RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
+from jumpnav.sim.stepping import CONTROL_DT_S, Stepper
 
-CONTROL_HZ = 1000.0   # default leg-control rate; 500 Hz also works (the issue allows 500 Hz - 1 kHz)
+CONTROL_HZ = 1.0 / CONTROL_DT_S
+"""Default leg-control rate [Hz]; 500 Hz also works."""
 SLIP_SPEED_M_S = 0.25    # a stance foot on the floor moving faster than this is slipping
 SLIP_MIN_S = 0.005       # for at least 5 ms
 
@@ -123,10 +125,9 @@ def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *,
     if start == "lying":
         lay_down(model, data, params)
     ctrl = WalkingController(params, model, settings)
-    limiter = TorqueLimiter(params)
     ctrl.reset(data, 0.0)
     idx = ctrl.idx
-    substeps = max(1, round(dt / model.opt.timestep))
+    stepper = Stepper(model, data, idx, TorqueLimiter(params), dt_s=dt)
     n = int(round((duration_s + stand_first_s) / dt))
     slip_ticks_min = max(1, round(SLIP_MIN_S / dt))
     slip_step2 = (SLIP_SPEED_M_S * dt) ** 2          # squared foot travel per tick at the slip speed
@@ -147,10 +148,9 @@ def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *,
         if walking and ctrl.requested_mode != "walk" and ctrl.mode != "standup":
             ctrl.set_mode("walk")
         tau = ctrl.compute(data, t, cmd)
-        data.ctrl[idx.actuator_id] = limiter.clamp(tau, data.qvel[idx.dof_adr])
         if push is not None:
             data.xfrc_applied[idx.trunk_body] = push(t)
-        mujoco.mj_step(model, data, nstep=substeps)
+        stepper.tick(tau)
         if frame_cb is not None:
             frame_cb(model, data, t)
         R = data.xmat[idx.trunk_body].reshape(3, 3)

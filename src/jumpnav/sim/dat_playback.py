@@ -18,11 +18,13 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from jumpnav.control.joint_pd import joint_pd
 from jumpnav.robot.mjcf import home_qpos
 from jumpnav.robot.params import RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex
 from jumpnav.sim.jump_scene import WindowScene
+from jumpnav.sim.stepping import ContactKinds, Stepper
 
 DAT_DT_S = 0.001
 """Sample period of a DataReader file [s]."""
@@ -78,27 +80,11 @@ def play_dat(params: RobotParams, scene: WindowScene, dat: np.ndarray,
     data.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 7] = q0[:7]
     data.qpos[idx.qpos_adr] = q0[7:]
     mujoco.mj_forward(model, data)
-    limiter = TorqueLimiter(params)
-    substeps = max(1, round(DAT_DT_S / model.opt.timestep))
-    window = set(scene.window_geoms.tolist())
-    floor = set(scene.ground_geoms.tolist())
-    feet = set(idx.foot_geoms.tolist())
-    robot = set(idx.robot_geoms.tolist())
-    counts = {"window": 0, "floor": 0}
+    stepper = Stepper(model, data, idx, TorqueLimiter(params), ContactKinds(model, idx, scene.ground_geoms,
+                                                                         scene.window_geoms), dt_s=DAT_DT_S)
 
     def step(q_des, qd_des, ff, kp, kd):
-        q, qd = data.qpos[idx.qpos_adr], data.qvel[idx.dof_adr]
-        data.ctrl[idx.actuator_id] = limiter.clamp(ff + kp * (q_des - q) + kd * (qd_des - qd), qd)
-        for _ in range(substeps):
-            mujoco.mj_step(model, data)
-            for g1, g2 in data.contact.geom[:data.ncon].tolist():
-                r, o = (g1, g2) if g1 in robot else (g2, g1)
-                if r not in robot:
-                    continue
-                if o in window:
-                    counts["window"] += 1
-                elif o in floor and r not in feet:
-                    counts["floor"] += 1
+        stepper.tick(joint_pd(data.qpos[idx.qpos_adr], data.qvel[idx.dof_adr], q_des, qd_des, kp, kd, ff))
 
     q_first, _, ff_first = _leg_targets(dat[0])
     for k in range(CROUCH_STEPS):
@@ -115,6 +101,7 @@ def play_dat(params: RobotParams, scene: WindowScene, dat: np.ndarray,
     xs = [data.xpos[data.model.geom_bodyid[g], 0] for g in robot]
     cleared = bool(min(xs) > scene.window_x_max_m)
     upright = tilt <= UPRIGHT_DEG
-    ok = counts["window"] == 0 and counts["floor"] == 0 and cleared and upright
-    return PlaybackResult(success=ok, window_contacts=counts["window"], body_floor_contacts=counts["floor"],
+    counts = stepper.contacts
+    ok = counts.obstacle == 0 and counts.body_ground == 0 and cleared and upright
+    return PlaybackResult(success=ok, window_contacts=counts.obstacle, body_floor_contacts=counts.body_ground,
                           cleared=cleared, upright=upright, final_tilt_deg=tilt)

@@ -21,7 +21,8 @@ from dataclasses import asdict, dataclass, field
 import mujoco
 import numpy as np
 
-from jumpnav.control.jump_controller import CONTROL_DT_S, JumpController
+from jumpnav.control.joint_pd import STAND_KD, STAND_KP, joint_pd
+from jumpnav.control.jump_controller import JumpController
 from jumpnav.control.jump_gains import JumpGains
 from jumpnav.control.jump_reference import JumpReference
 from jumpnav.errors import ParameterError
@@ -30,6 +31,7 @@ from jumpnav.robot.params import RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex, as_slice, joint_names
 from jumpnav.sim.jump_scene import WindowScene, build_window_scene
+from jumpnav.sim.stepping import CONTROL_DT_S, ContactKinds, Stepper
 
 UPRIGHT_LIMIT_DEG = 20.0
 """Largest roll or pitch after landing of a jump that landed upright [deg]."""
@@ -41,8 +43,6 @@ AIRBORNE_MIN_S = 0.02
 """Shortest time with no foot on the ground that counts as the flight [s]."""
 CLEARANCE_CAP_M = 0.3
 """Bar clearances are measured up to this distance [m] (beyond it: reported as the cap)."""
-STAND_KP, STAND_KD = 60.0, 2.0
-"""Joint PD of the stand before the jump controller starts [N m/rad, N m s/rad]."""
 
 
 @dataclass(frozen=True)
@@ -216,19 +216,6 @@ def _apply_perturbation(model: mujoco.MjModel, idx: RobotIndex, p: JumpPerturbat
         model.actuator_ctrlrange *= p.strength
 
 
-def _note_contacts(model, data, ncon, kind, touched: dict) -> None:
-    """Record the robot geoms touching a window or touching the ground with a non-foot
-    part (rare events, looked up only when they happen) and the time they first did."""
-    for c in range(ncon):
-        g1, g2 = data.contact.geom[c]
-        k1, k2 = kind[g1], kind[g2]
-        if k1 + k2 in (6, 9, 10):
-            robot = g1 if k1 in (1, 2) else g2
-            other = g2 if robot == g1 else g1
-            key = f"{model.geom(robot).name}-{model.geom(other).name}"
-            touched.setdefault(key, float(data.time))
-
-
 def _min_bar_clearance(model, qpos_log: np.ndarray, robot_geoms, bars, near_x, every: int = 2) -> float:
     """Smallest distance from any robot geom to any bar over the logged states (every
     ``every``-th sample, while the trunk is within ``near_x``), capped at CLEARANCE_CAP_M.
@@ -289,22 +276,11 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
     data.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 7] = qpos0[:7]
     data.qpos[idx.qpos_adr] = qpos0[7:]
     mujoco.mj_forward(model, data)
-    limiter = TorqueLimiter(params, strength=pert.strength)
     ctrl = JumpController(params, reference, gains, naming=scene.naming)
     ctrl.bind(model)
-    substeps = max(1, round(CONTROL_DT_S / model.opt.timestep))
-    lat_steps = int(round(pert.latency_s / model.opt.timestep))
-
-    # geom classes for contact bookkeeping, as bits so that the sum of a pair names it:
-    # foot 1, other robot part 2, ground 4, window 8 -> foot-ground 5, body-ground 6,
-    # foot-window 9, body-window 10 (robot-robot and world-world pairs never collide)
-    kind = np.zeros(model.ngeom, dtype=np.intp)
-    foot_ids = set(idx.foot_geoms.tolist())
-    for g in idx.robot_geoms:
-        kind[g] = 1 if g in foot_ids else 2
-    kind[scene.ground_geoms] = 4
-    kind[scene.window_geoms] = 8
-    kind_l = kind.tolist()
+    kinds = ContactKinds(model, idx, scene.ground_geoms, scene.window_geoms)
+    stepper = Stepper(model, data, idx, TorqueLimiter(params, strength=pert.strength), kinds,
+                      latency_steps=int(round(pert.latency_s / model.opt.timestep)))
     robot_geoms = [int(g) for g in idx.robot_geoms]
     bars = [int(b) for b in scene.bar_geoms]
     near_x = (float(reference.obstacles_m[:, 0].min()) - 0.45, float(reference.obstacles_m[:, 1].max()) + 0.45)
@@ -312,15 +288,8 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
     n_stand = int(round(cfg.stand_s / CONTROL_DT_S))
     n_ctrl = int(round((ctrl.timeline_duration_s + cfg.after_s) / CONTROL_DT_S)) + 1
     q_home = qpos0[7:].copy()
-    qa, da, act = as_slice(idx.qpos_adr), as_slice(idx.dof_adr), as_slice(idx.actuator_id)
-    root_q, root_v = idx.root_qpos_adr, idx.root_dof_adr
-    # state history for the latency (one entry per physics step)
-    hist_len = lat_steps + 1
-    hist_q = np.tile(data.qpos, (hist_len, 1))
-    hist_qd = np.zeros((hist_len, model.nv))
-    h = 0
-    obs = mujoco.MjData(model) if lat_steps else data
-
+    qa, da = as_slice(idx.qpos_adr), as_slice(idx.dof_adr)
+    root_q = idx.root_qpos_adr
     qpos_log = np.zeros((n_ctrl, model.nq))
     t_log = np.zeros(n_ctrl)
     k_log = np.zeros(n_ctrl, dtype=int)
@@ -328,61 +297,22 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
     tau_log = np.zeros((n_ctrl, 12))
     qd_log = np.zeros((n_ctrl, 12))
     foot_down = np.zeros(n_ctrl, dtype=bool)
-    counts = np.zeros(3)
-    touched: dict = {}
     frame_every = None
     if recorder is not None:
         frame_every = max(1, int(round(1.0 / (recorder.fps * CONTROL_DT_S))))
-    step = mujoco.mj_step
-    n_total = n_stand + n_ctrl
     wall0 = time.perf_counter()
     cpu0 = time.process_time()
-    for k in range(n_total):
+    for k in range(n_stand + n_ctrl):
         t = data.time
-        if lat_steps:
-            j = (h - lat_steps) % hist_len
-            qpos_obs, qvel_obs = hist_q[j], hist_qd[j]
-        else:
-            qpos_obs, qvel_obs = data.qpos, data.qvel
-        qd_now = data.qvel[da]
+        obs = stepper.observed()
         i = k - n_stand
         if i < 0:
-            tau_cmd = STAND_KP * (q_home - qpos_obs[qa]) - STAND_KD * qvel_obs[da]
+            tau_cmd = joint_pd(obs.qpos[qa], obs.qvel[da], q_home, 0.0, STAND_KP, STAND_KD)
         else:
             if i == 0:
                 ctrl.start(t, q_stand=q_home)
-            if lat_steps:  # the controller sees the state lat_steps physics steps old
-                obs.qpos[:] = qpos_obs
-                obs.qvel[:] = qvel_obs
-                obs.time = t
-                mujoco.mj_forward(model, obs)
             tau_cmd = ctrl.compute(obs, t)
-        tau = limiter.clamp(tau_cmd, qd_now)
-        data.ctrl[act] = tau
-        foot = 0.0
-        for _ in range(substeps):
-            step(model, data)
-            if lat_steps:
-                h = (h + 1) % hist_len
-                hist_q[h] = data.qpos
-                hist_qd[h] = data.qvel
-            ncon = data.ncon
-            if ncon:  # a few contacts: plain Python is faster here than numpy
-                on_ground = False
-                n_window = n_body = 0
-                for g1, g2 in data.contact.geom[:ncon].tolist():
-                    pair = kind_l[g1] + kind_l[g2]
-                    if pair == 5:
-                        on_ground = True
-                    elif pair >= 9:
-                        n_window += 1
-                    elif pair == 6:
-                        n_body += 1
-                foot += on_ground
-                if n_window or n_body:
-                    counts[0] += n_window
-                    counts[1] += n_body
-                    _note_contacts(model, data, ncon, kind, touched)
+        tau = stepper.tick(tau_cmd)
         if i >= 0:
             t_log[i] = t
             k_log[i] = ctrl.tick
@@ -390,7 +320,7 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
             qd_log[i] = data.qvel[da]
             tau_cmd_log[i] = tau_cmd
             tau_log[i] = tau
-            foot_down[i] = foot > 0
+            foot_down[i] = stepper.foot_on_ground
         if frame_every is not None and k % frame_every == 0:
             recorder.capture(model, data)
     wall = time.perf_counter() - wall0
@@ -410,9 +340,9 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
     )
     saturated = np.any(np.abs(tau_log - tau_cmd_log) > 1e-6, axis=1)
     min_clear = _min_bar_clearance(model, qpos_log, robot_geoms, bars, near_x, every=2)
-    touched = {k: round(v - ctrl_t0 - ctrl.jump_start_s, 4) for k, v in touched.items()}
+    touched = {k: round(v - ctrl_t0 - ctrl.jump_start_s, 4) for k, v in stepper.contacts.first_s.items()}
     result = _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_down,
-                       int(counts[0]), int(counts[1]), min_clear, wall, cpu, pert, touched)
+                       stepper.contacts.obstacle, stepper.contacts.body_ground, min_clear, wall, cpu, pert, touched)
     return result, log, scene
 
 
