@@ -17,13 +17,13 @@ a tall obstacle whose top the camera has not seen yet). Unknown cells are FREE f
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from scipy import ndimage
 
+from jumpnav.mapping.grid import GridSpec
 from jumpnav.validation import require_positive
 
 
@@ -45,14 +45,20 @@ class NavMaps:
     def known(self) -> np.ndarray:
         return np.isfinite(self.height)
 
+    @property
+    def grid(self) -> GridSpec:
+        """The cells' arithmetic (world <-> cell) of these maps."""
+        return GridSpec((float(self.origin_m[0]), float(self.origin_m[1])), float(self.resolution_m), self.shape)
+
     def cell_of(self, x: float, y: float) -> tuple[int, int]:
-        return (int(math.floor((y - self.origin_m[1]) / self.resolution_m)),
-                int(math.floor((x - self.origin_m[0]) / self.resolution_m)))
+        """(row, col) of a point, unchecked: outside the maps the index is outside the shape."""
+        r, c = self.grid.world_to_cell(x, y)
+        return int(r), int(c)
 
     def centers(self, cells: np.ndarray) -> np.ndarray:
-        cells = np.asarray(cells, dtype=float).reshape(-1, 2)
-        r = self.resolution_m
-        return np.stack([self.origin_m[0] + (cells[:, 1] + 0.5) * r, self.origin_m[1] + (cells[:, 0] + 0.5) * r], 1)
+        """(K, 2) world centres [m] of (K, 2) [row, col] cells."""
+        cells = np.asarray(cells).reshape(-1, 2)
+        return np.stack(self.grid.cell_to_world(cells[:, 0], cells[:, 1]), axis=1)
 
 
 def from_terrain(tm) -> NavMaps:
@@ -109,12 +115,9 @@ def truth_maps(world, resolution_m: float = 0.1, min_room_m: float = 0.30) -> Na
     """Exact per-cell obstacle height and overhead clearance of a world (a cell carries a solid
     whose footprint covers any part of it, approximated by its centre within the footprint grown
     by half a cell). Outside the bounds nothing is mapped (the planner treats it as TALL)."""
-    xmin, ymin, xmax, ymax = world.bounds_m
-    cols = int(math.ceil((xmax - xmin) / resolution_m - 1e-9))
-    rows = int(math.ceil((ymax - ymin) / resolution_m - 1e-9))
-    xs = xmin + (np.arange(cols) + 0.5) * resolution_m
-    ys = ymin + (np.arange(rows) + 0.5) * resolution_m
-    X, Y = np.meshgrid(xs, ys)
+    grid = GridSpec.covering(world.bounds_m, resolution_m)
+    rows, cols = grid.shape
+    X, Y = grid.centers()
     intervals = [[[] for _ in range(cols)] for _ in range(rows)]
     for s in world.solids():
         inside = s.contains_xy(X, Y, margin_m=0.5 * resolution_m)
@@ -134,7 +137,7 @@ def truth_maps(world, resolution_m: float = 0.1, min_room_m: float = 0.30) -> Na
                     break
                 top = max(top, hi)
             height[r, c] = top
-    return NavMaps(height, clearance, resolution_m, (xmin, ymin))
+    return NavMaps(height, clearance, resolution_m, grid.origin_m)
 
 
 class SensorMapper:
@@ -229,11 +232,10 @@ class PointBuffer:
         """The points (K, 5: x, y, z, range, frame) whose map cell is one of ``cells`` (K, 2)."""
         if not len(self.data) or not len(cells):
             return np.zeros((0, 5))
-        r = np.floor((self.data[:, 1] - maps.origin_m[1]) / maps.resolution_m).astype(int)
-        c = np.floor((self.data[:, 0] - maps.origin_m[0]) / maps.resolution_m).astype(int)
+        r, c = maps.grid.world_to_cell(self.data[:, 0], self.data[:, 1])
         mask = np.zeros(maps.shape, dtype=bool)
         mask[cells[:, 0], cells[:, 1]] = True
-        ok = (r >= 0) & (r < maps.shape[0]) & (c >= 0) & (c < maps.shape[1])
+        ok = maps.grid.contains_cell(r, c)
         sel = np.zeros(len(self.data), dtype=bool)
         sel[ok] = mask[r[ok], c[ok]]
         return self.data[sel]

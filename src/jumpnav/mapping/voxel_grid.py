@@ -220,17 +220,17 @@ class VoxelGrid:
         n = pts.shape[0]
         dt = pts.dtype
         p = self.params
-        res_inv = dt.type(1.0 / p.resolution_m)
-        x0, y0 = self.grid.origin_m
         if T is not None:
             R, t = T[:3, :3].astype(dt), T[:3, 3]
-            # fold the origin shift and the scale into the transform: cell coordinates directly
-            cx = pts @ (R[0] * res_inv) + dt.type((t[0] - x0) * res_inv)
-            cy = pts @ (R[1] * res_inv) + dt.type((t[1] - y0) * res_inv)
+            # fold GridSpec.to_cell_units (a shift and a scale) into the transform: cell
+            # coordinates directly
+            res_inv = dt.type(1.0 / p.resolution_m)
+            u0, v0 = self.grid.to_cell_units(float(t[0]), float(t[1]))
+            cx = pts @ (R[0] * res_inv) + dt.type(u0)
+            cy = pts @ (R[1] * res_inv) + dt.type(v0)
             z = pts @ R[2] + dt.type(t[2])
         else:
-            cx = (pts[:, 0] - dt.type(x0)) * res_inv
-            cy = (pts[:, 1] - dt.type(y0)) * res_inv
+            cx, cy = self.grid.to_cell_units(pts[:, 0], pts[:, 1])
             z = np.ascontiguousarray(pts[:, 2])
         ncols, nrows = self.grid.cols, self.grid.rows
         with np.errstate(invalid="ignore", over="ignore"):
@@ -245,15 +245,15 @@ class VoxelGrid:
         np.add.at(target, index, self._ones[: index.size])
 
     def _cells_of(self, xyz) -> tuple[float, float, float]:
-        res = self.params.resolution_m
-        return ((float(xyz[0]) - self.grid.origin_m[0]) / res, (float(xyz[1]) - self.grid.origin_m[1]) / res,
-                float(xyz[2]))
+        """(u, v) cell coordinates of a point and its z [m]."""
+        u, v = self.grid.to_cell_units(float(xyz[0]), float(xyz[1]))
+        return float(u), float(v), float(xyz[2])
 
     def _bin(self, pts, cx, cy, z, n, ncols, nrows, dt, in_sensor_frame, origin) -> UpdateStats:
         # Every array op below runs over the whole cloud (no boolean gathers, which cost far more
         # than arithmetic): points that do not belong to a voxel go to a dump slot at the end.
         p = self.params
-        # closed max edges belong to the last cell (as GridSpec.cell_of)
+        # closed max edges belong to the last cell (as GridSpec.world_to_cell), here in cell units
         inxy = cx >= 0
         inxy &= cx <= ncols
         inxy &= cy >= 0
@@ -353,6 +353,5 @@ class VoxelGrid:
     def occupied_points(self) -> np.ndarray:
         """(M, 3) centres of the occupied voxels [m] (for figures)."""
         iz, iy, ix = np.nonzero(self.occupied())
-        res = self.params.resolution_m
-        return np.stack([self.grid.origin_m[0] + (ix + 0.5) * res, self.grid.origin_m[1] + (iy + 0.5) * res,
-                         (iz + 0.5) * res], axis=1)
+        x, y = self.grid.cell_to_world(iy, ix)
+        return np.stack([x, y, (iz + 0.5) * self.params.resolution_m], axis=1)

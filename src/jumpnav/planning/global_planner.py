@@ -2,7 +2,7 @@
 occupied cells, replanned as the map grows, and the waypoint 0.3 m ahead of the robot.
 
 Inputs are plain arrays (rows along y, columns along x, cell (0, 0) has its lower-left corner at
-``origin``):
+``origin``; world <-> cell conversions through :class:`jumpnav.mapping.grid.GridSpec`):
 
 * ``occupied``: cells the robot can neither walk nor jump over (tall obstacles, and obstacles for
   which no verified jump exists, see :mod:`jumpnav.behavior.jump_library`); unknown cells are
@@ -27,8 +27,9 @@ import numpy as np
 from scipy import ndimage
 
 from jumpnav.errors import ParameterError
-from jumpnav.validation import require_positive
+from jumpnav.mapping.grid import GridSpec
 from jumpnav.planning.astar import astar_grid
+from jumpnav.validation import require_positive
 
 
 @dataclass(frozen=True)
@@ -84,25 +85,16 @@ class GlobalPlanner:
     def __init__(self, cfg: GlobalPlannerConfig | None = None):
         self.cfg = cfg or GlobalPlannerConfig()
 
-    def cell_of(self, xy, origin) -> tuple[int, int]:
-        res = self.cfg.resolution_m
-        return int(math.floor((xy[1] - origin[1]) / res)), int(math.floor((xy[0] - origin[0]) / res))
-
-    def center_of(self, cells: np.ndarray, origin) -> np.ndarray:
-        res = self.cfg.resolution_m
-        cells = np.asarray(cells, dtype=float)
-        return np.stack([origin[0] + (cells[:, 1] + 0.5) * res, origin[1] + (cells[:, 0] + 0.5) * res], axis=1)
-
     def plan(self, occupied: np.ndarray, jumpable: np.ndarray | None, origin, start_xy, goal_xy) -> GlobalPath:
         """Plan from ``start_xy`` to ``goal_xy`` [m]. A start inside the inflation band (the robot
         walked close to an obstacle) starts from the nearest unblocked cell; so does a goal."""
         occ = np.asarray(occupied, dtype=bool)
         blocked = inflate(occ, jumpable, self.cfg)
-        shape = occ.shape
-        s = self.cell_of(start_xy, origin)
-        g = self.cell_of(goal_xy, origin)
+        grid = GridSpec((float(origin[0]), float(origin[1])), self.cfg.resolution_m, occ.shape)
+        s = tuple(int(v) for v in grid.world_to_cell(start_xy[0], start_xy[1]))
+        g = tuple(int(v) for v in grid.world_to_cell(goal_xy[0], goal_xy[1]))
         for name, cell in (("start", s), ("goal", g)):
-            if not (0 <= cell[0] < shape[0] and 0 <= cell[1] < shape[1]):
+            if not grid.contains_cell(*cell):
                 return GlobalPath(np.zeros((0, 2)), math.inf, f"{name} {cell} outside the map")
         if occ[g]:
             return GlobalPath(np.zeros((0, 2)), math.inf, "goal lies in an occupied cell")
@@ -114,7 +106,7 @@ class GlobalPlanner:
         gp = astar_grid(blocked, s2, g2)
         if not gp.found:
             return GlobalPath(np.zeros((0, 2)), math.inf, "no path: every passage is blocked or too high to jump")
-        xy = self.center_of(gp.cells, origin)
+        xy = np.stack(grid.cell_to_world(gp.cells[:, 0], gp.cells[:, 1]), axis=1)
         xy = np.vstack([np.asarray(start_xy, float)[None, :2], xy[1:-1] if len(xy) > 2 else np.zeros((0, 2)),
                         np.asarray(goal_xy, float)[None, :2]])
         return GlobalPath(xy, float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1))))
