@@ -161,3 +161,20 @@ def test_nav_maps_and_the_planner_convert_through_the_same_grid():
     assert gp.found and gp.xy[0] == pytest.approx([-0.95, -0.45]) and gp.xy[-1] == pytest.approx([1.95, 1.45])
     out = GlobalPlanner().plan(np.zeros((20, 30), bool), None, maps.origin_m, (-1.05, 0.0), (1.0, 1.0))
     assert not out.found and out.reason == "start (5, -1) outside the map"
+
+
+@settings(max_examples=100, deadline=None, derandomize=True)
+@given(grids, st.integers(0, 3), st.floats(0, 1), st.floats(0, 1))
+def test_a_padded_grid_shifts_every_cell_by_the_padding(g, k, u, v):
+    p = g.padded(k)
+    assert p.shape == (g.rows + 2 * k, g.cols + 2 * k)
+    xmin, ymin, xmax, ymax = g.extent_m
+    x, y = xmin + u * (xmax - xmin), ymin + v * (ymax - ymin)
+    r, c = g.world_to_cell(x, y)
+    # away from the cell edges (where one rounding can move a point across) the cell moves by k
+    ux, vy = g.to_cell_units(x, y)
+    if min(ux % 1, 1 - ux % 1, vy % 1, 1 - vy % 1) > 1e-6 and x < xmax and y < ymax:
+        assert tuple(int(q) for q in p.world_to_cell(x, y)) == (int(r) + k, int(c) + k)
+    assert p.cell_to_world(int(r) + k, int(c) + k) == pytest.approx(g.cell_to_world(r, c))
+    with pytest.raises(ParameterError):
+        g.padded(-1)

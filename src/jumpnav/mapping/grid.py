@@ -130,6 +130,15 @@ class GridSpec:
         _, ys = self.cell_to_world(np.arange(self.rows), 0)
         return np.meshgrid(xs, ys)
 
+    def padded(self, cells: int) -> "GridSpec":
+        """The grid grown by ``cells`` cells on every side: this grid's cell (r, c) is its
+        (r + cells, c + cells)."""
+        if cells < 0:
+            raise ParameterError(f"grid: padding must be >= 0 cells, got {cells!r}")
+        res = self.resolution_m
+        return GridSpec((self.origin_m[0] - cells * res, self.origin_m[1] - cells * res), res,
+                        (self.rows + 2 * cells, self.cols + 2 * cells))
+
     def coarsened(self, factor: int) -> "GridSpec":
         """The grid of factor x factor blocks (same origin; a partial last block counts)."""
         if factor < 1:
