@@ -24,8 +24,8 @@ from jumpnav.behavior.nav_state import LoopTiming, NavState
 from jumpnav.behavior.state_machine import Decision, Mode, ObstacleAhead, Phase
 from jumpnav.control.fall import FallCriteria
 from jumpnav.control.walking import VelocityCommand, wrap_angle
+from jumpnav.sim.stepping import CONTROL_DT_S
 
-CONTROL_DT_S = 0.001  # control step [s] (1 kHz)
 LOG_DT_S = 0.01  # log.npz sample period [s]
 JUMP_FALL = FallCriteria(min_height_m=0.06)  # fall criteria while jumping (trunk at 6 cm: on the floor)
 GOAL_HOLD_S = 0.5  # the run ends this long after the state machine reached the goal phase [s]

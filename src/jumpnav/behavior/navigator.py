@@ -48,13 +48,13 @@ from jumpnav.behavior.jump_library import JumpEntry, JumpLibrary
 from jumpnav.behavior.nav_maps import (LOW, TALL, ClassifyConfig, NavMaps, SensorMapper, classify,
                                        window_cells)
 from jumpnav.behavior.nav_state import JumpRecord, LoopTiming, NavState
-from jumpnav.behavior.nav_steps import (CONTROL_DT_S, fall_criteria, loop_timing, machine_speed, needs_replan,
+from jumpnav.behavior.nav_steps import (fall_criteria, loop_timing, machine_speed, needs_replan,
                                         relaxed_through_sills, settle_obstacle, stand_command, stop_rule, summarise)
 from jumpnav.behavior.obstacles import obstacle_ahead
 from jumpnav.behavior.stance import SQUARE_STEP_S, SQUARE_TOL_M, SQUARE_TRIES, home_feet_m, out_of_square_m
 from jumpnav.behavior.state_machine import Mode, ObstacleAhead, Phase, StateMachine, StateMachineConfig
 from jumpnav.control.fall import fall_reason
-from jumpnav.control.joint_pd import joint_pd
+from jumpnav.control.joint_pd import STAND_KD, STAND_KP, joint_pd
 from jumpnav.control.jump_controller import STAGES, JumpController
 from jumpnav.control.jump_gains import JumpGains
 from jumpnav.control.jump_reference import load_reference
@@ -66,7 +66,7 @@ from jumpnav.robot.mjcf import home_qpos, load
 from jumpnav.robot.params import RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex
-from jumpnav.sim.jump_sim import STAND_KD, STAND_KP
+from jumpnav.sim.stepping import CONTROL_DT_S, Stepper
 from jumpnav.validation import require_positive
 from jumpnav.world import World, obstacle_geom_ids, world_params, world_scene_mjcf
 
@@ -178,7 +178,7 @@ class Navigator:
         self.mapper = SensorMapper(self.model, world, perfect=self.cfg.perfect_sensing, seed=self.cfg.seed,
                                    min_room_m=self.cfg.classify.min_room_m,
                                    max_jump_sill_m=self.cfg.classify.max_jump_sill_m)
-        self.limiter = TorqueLimiter(self.params)
+        self.stepper = Stepper(self.model, self.data, self.idx, TorqueLimiter(self.params))
         self.walking = WalkingController(self.params, self.model)
         self.feet_home = home_feet_m(self.model, self.idx, self.params)
         self.q_stand = home_qpos(self.params)[7:]
@@ -463,8 +463,7 @@ class Navigator:
             self._record_jump_step(st, t, trunk)
         elif k % timing.walk_every == 0 or st.tau is None:
             st.tau = self.walking.compute(data, t, st.cmd)
-        idx.set_torques(data, self.limiter.clamp(st.tau, data.qvel[idx.dof_adr]))
-        self._physics(st, t, timing.substeps)
+        self.stepper.tick(st.tau, after_step=lambda d: self._count_contacts(st, t))
         if self.frame_cb is not None:
             self.frame_cb(self.model, data, t)
         if k % timing.log_every == 0:
@@ -477,21 +476,19 @@ class Navigator:
         st.jump_records[-1].add(
             t_s=t, stage=STAGES.index(jc.phase), q=data.qpos[idx.qpos_adr].copy(), qd=data.qvel[idx.dof_adr].copy(),
             q_des=q_des.copy(), qd_des=qd_des.copy(), tau_ff=ff.copy(), tau_cmd=np.array(st.tau),
-            tau=self.limiter.clamp(st.tau, data.qvel[idx.dof_adr]), base=[pos[0], pos[2], rpy[1]],
+            tau=self.stepper.limiter.clamp(st.tau, data.qvel[idx.dof_adr]), base=[pos[0], pos[2], rpy[1]],
             roll_pitch_deg=np.degrees(rpy[:2]))
         if not st.flight_seen and jc.phase == "flight":
             st.flight_seen = True
             st.snapshot("c_flight", t, np.array([pos[0], pos[1], rpy[2]]))
 
-    def _physics(self, st: NavState, t: float, substeps: int) -> None:
-        """``substeps`` MuJoCo steps, counting robot-obstacle contacts after each; the first
-        collision of the run is reported."""
-        for _ in range(substeps):
-            mujoco.mj_step(self.model, self.data)
-            n, pairs = count_contacts(self.data, self.robot_mask, self.obstacle_mask)
-            if st.contacts.add(n, pairs):
-                name = geom_namer(self.model)
-                self._event(t, f"collision: {', '.join(sorted({name(g) for pr in pairs for g in pr}))}")
+    def _count_contacts(self, st: NavState, t: float) -> None:
+        """After each physics step: count robot-obstacle contacts; the first collision of the run
+        is reported."""
+        n, pairs = count_contacts(self.data, self.robot_mask, self.obstacle_mask)
+        if st.contacts.add(n, pairs):
+            name = geom_namer(self.model)
+            self._event(t, f"collision: {', '.join(sorted({name(g) for pr in pairs for g in pr}))}")
 
     def _log_sample(self, st: NavState, t: float) -> None:
         """One ``log.npz`` sample: the trunk after this step's physics, the decided mode, the

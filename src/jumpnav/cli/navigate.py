@@ -93,14 +93,7 @@ def run_world(world, params, out: Path, *, walking_only=False, max_time=None, ca
     if video is not None:
         from jumpnav.sim.jump_video import VideoRecorder
         recorder = VideoRecorder(fps=30.0)
-    frame_cb = None
-    if recorder is not None:
-        every = max(1, round(1.0 / (recorder.fps * 0.001)))
-
-        def frame_cb(model, data, t, _n=[0]):
-            _n[0] += 1
-            if _n[0] % every == 0:
-                recorder.capture(model, data)
+    frame_cb = None if recorder is None else _frame_callback(recorder)
     cfg = NavigatorConfig(walking_only=walking_only, max_sim_time_s=max_time,
                           perfect_sensing=perfect_sensing, seed=seed)
     nav = Navigator(world, params, library, cfg, progress=progress, frame_cb=frame_cb)
@@ -160,3 +153,16 @@ def _navigate(args) -> int:
               f"collisions, {summary['falls']} falls, {summary['path_length_m']:.2f} m in {summary['sim_time_s']:.1f} s "
               f"(wall {summary['wall_time_s']:.1f} s); report: {out.resolve()}", file=sys.stderr if args.json else sys.stdout)
     return 0 if summary["reached_goal"] else 1
+
+
+def _frame_callback(recorder):
+    """A navigator frame callback that captures a video frame every 1 / fps of simulated time."""
+    from jumpnav.sim.stepping import CONTROL_DT_S
+    every = max(1, round(1.0 / (recorder.fps * CONTROL_DT_S)))
+    count = [0]
+
+    def frame_cb(model, data, t):
+        count[0] += 1
+        if count[0] % every == 0:
+            recorder.capture(model, data)
+    return frame_cb

@@ -78,7 +78,7 @@ def _walk(args) -> int:
         command = constant_command(cmd)
         cmd_desc = f"vx {cmd.vx:g} m/s, vy {cmd.vy:g} m/s, yaw rate {cmd.yaw_rate:g} rad/s"
 
-    frames, frame_cb, renderer = [], None, None
+    frames, frame_cb = [], None
     if args.video is not None:
         from jumpnav.sim.render import OffscreenRenderer
         state = {"next": 0.0, "renderer": None}

@@ -98,7 +98,7 @@ def play_dat(params: RobotParams, scene: WindowScene, dat: np.ndarray,
         step(q_last, np.zeros(12), np.zeros(12), gains.kp_land, gains.kd_land)
     R = data.xmat[idx.trunk_body].reshape(3, 3)
     tilt = float(np.degrees(np.arccos(np.clip(R[2, 2], -1.0, 1.0))))
-    xs = [data.xpos[data.model.geom_bodyid[g], 0] for g in robot]
+    xs = [data.xpos[model.geom_bodyid[g], 0] for g in idx.robot_geoms.tolist()]
     cleared = bool(min(xs) > scene.window_x_max_m)
     upright = tilt <= UPRIGHT_DEG
     counts = stepper.contacts

@@ -131,9 +131,10 @@ class Stepper:
         mujoco.mj_forward(self.model, obs)
         return obs
 
-    def tick(self, tau_cmd: np.ndarray) -> np.ndarray:
+    def tick(self, tau_cmd: np.ndarray, after_step=None) -> np.ndarray:
         """Apply ``tau_cmd`` (12 joint torques) as the motors can and step one control period;
-        returns the applied torques."""
+        returns the applied torques. ``after_step(data)``, if given, runs after every physics
+        step (a caller's own bookkeeping, e.g. the navigation's obstacle contacts)."""
         data = self.data
         tau = self.limiter.clamp(tau_cmd, data.qvel[self._dof])
         data.ctrl[self._act] = tau
@@ -146,5 +147,7 @@ class Stepper:
                 self._hist_qd[self._h] = data.qvel
             if self.kinds is not None:
                 foot |= self.kinds.classify(data, self.contacts)
+            if after_step is not None:
+                after_step(data)
         self.foot_on_ground = foot
         return tau
