@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from jumpnav.control.walk_sim import constant_command, lay_down, make_scene, simulate_walk
-from jumpnav.control.walking import CommandClippedWarning, VelocityCommand, WalkingController, rpy_from_rotation
+from jumpnav.control.walking import CommandClippedWarning, VelocityCommand, WalkingController
+from jumpnav.rotations import rpy_from_rotation
 from jumpnav.errors import ParameterError
 from jumpnav.robot.params import load_params
 from jumpnav.sim.actuation import TorqueLimiter

@@ -23,7 +23,8 @@ from scipy import ndimage
 from jumpnav.behavior.nav_state import LoopTiming, NavState
 from jumpnav.behavior.state_machine import Decision, Mode, ObstacleAhead, Phase
 from jumpnav.control.fall import FallCriteria
-from jumpnav.control.walking import VelocityCommand, wrap_angle
+from jumpnav.control.walking import VelocityCommand
+from jumpnav.rotations import wrap_angle
 from jumpnav.sim.stepping import CONTROL_DT_S
 
 LOG_DT_S = 0.01  # log.npz sample period [s]

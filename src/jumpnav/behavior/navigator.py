@@ -58,7 +58,8 @@ from jumpnav.control.joint_pd import STAND_KD, STAND_KP, joint_pd
 from jumpnav.control.jump_controller import STAGES, JumpController
 from jumpnav.control.jump_gains import JumpGains
 from jumpnav.control.jump_reference import load_reference
-from jumpnav.control.walking import VelocityCommand, WalkingController, rpy_from_rotation
+from jumpnav.control.walking import VelocityCommand, WalkingController
+from jumpnav.rotations import rpy_from_rotation
 from jumpnav.errors import SolveError
 from jumpnav.planning.global_planner import GlobalPlanner, GlobalPlannerConfig, waypoint_ahead
 from jumpnav.planning.local_planner import LocalPlanner, LocalPlannerConfig

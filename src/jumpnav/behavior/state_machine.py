@@ -22,6 +22,7 @@ from enum import Enum, IntEnum
 import numpy as np
 
 from jumpnav.behavior.jump_library import JumpEntry
+from jumpnav.rotations import wrap_angle
 from jumpnav.validation import require_positive
 
 
@@ -97,10 +98,6 @@ class Decision:
     obstacle: ObstacleAhead | None = None
     untraversable: ObstacleAhead | None = None
     event: str = ""
-
-
-def wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 @dataclass
@@ -179,7 +176,7 @@ class StateMachine:
                     event = self._go(Phase.APPROACH, t)
         elif m.phase == Phase.APPROACH:
             err = float(np.linalg.norm(m.takeoff_xy - here))
-            yaw_err = abs(wrap(m.takeoff_yaw - yaw))
+            yaw_err = abs(wrap_angle(m.takeoff_yaw - yaw))
             if err < c.takeoff_tolerance_m and yaw_err < c.takeoff_yaw_tolerance_rad:
                 event = self._go(Phase.PRE_JUMP, t)
             elif t - m.since_s > c.approach_timeout_s:

@@ -51,6 +51,7 @@ from jumpnav.control.walking import VelocityCommand, WalkingController
 from jumpnav.errors import ParameterError
 from jumpnav.robot.params import JOINTS, LEGS, RobotParams
 from jumpnav.robot.planar import PlanarModel
+from jumpnav.rotations import pitch_from_quat, yaw_from_quat
 from jumpnav.sim.indexing import JUMPNAV_NAMING, RobotIndex, RobotNaming, as_slice
 from jumpnav.sim.stepping import CONTROL_DT_S
 
@@ -98,9 +99,7 @@ def _gain_rows(g: PhaseGains, abad_kp: float, abad_kd: float) -> tuple[np.ndarra
 def trunk_pitch(root_qpos: np.ndarray, root_qvel: np.ndarray) -> tuple[float, float]:
     """(pitch [rad], pitch rate [rad/s]) of a free joint: pitch about +y, nose down positive
     (ZYX Euler angles); the rate is the body-frame angular velocity about y."""
-    w, x, y, z = root_qpos[3:7]
-    s = 2.0 * (w * y - z * x)
-    return math.asin(max(-1.0, min(1.0, s))), float(root_qvel[4])
+    return pitch_from_quat(root_qpos[3:7]), float(root_qvel[4])
 
 
 @dataclass(frozen=True)
@@ -416,9 +415,8 @@ class JumpController:
             self.bind(data.model)
         t = data.time if t_s is None else t_s
         if self._start_pose is None:  # where the jump starts: the plan's x is relative to it
-            w, x, y, z = data.qpos[self._root_qpos + 3:self._root_qpos + 7]
             self._start_pose = (float(data.qpos[self._root_qpos]), float(data.qpos[self._root_qpos + 1]),
-                                math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+                                yaw_from_quat(data.qpos[self._root_qpos + 3:self._root_qpos + 7]))
         k = self._index(t)
         if self.gains.landing_mode == "balance":
             if not self._balancing and k >= self._k_touchdown_min and (

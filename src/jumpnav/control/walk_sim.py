@@ -17,7 +17,8 @@ import mujoco
 import numpy as np
 
 from jumpnav.control.fall import fall_reason
-from jumpnav.control.walking import VelocityCommand, WalkingController, WalkingSettings, rpy_from_rotation
+from jumpnav.control.walking import VelocityCommand, WalkingController, WalkingSettings
+from jumpnav.rotations import rpy_from_rotation
 from jumpnav.errors import ParameterError
 from jumpnav.robot.mjcf import build_scene_model
 from jumpnav.robot.params import LEGS, RobotParams

@@ -35,6 +35,7 @@ from jumpnav.control.mpc import ConvexMpc, MpcSettings, reference_trajectory
 from jumpnav.control.srb_model import SrbDynamics, rigid_body, rz
 from jumpnav.control.swing import SwingSettings, raibert_footholds, swing_points
 from jumpnav.errors import ParameterError, SolveError
+from jumpnav.rotations import rpy_from_rotation, wrap_angle
 from jumpnav.validation import require_positive
 from jumpnav.robot.params import RobotParams
 from jumpnav.sim.actuation import TorqueLimiter
@@ -168,20 +169,10 @@ class BodyState:
     qd: np.ndarray  # (4, 3)
 
 
-def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
-    """ZYX Euler angles (roll, pitch, yaw) [rad] of a rotation matrix."""
-    (r00, _, _), (r10, _, _), (r20, r21, r22) = R.tolist()
-    return np.array([math.atan2(r21, r22), -math.asin(max(-1.0, min(1.0, r20))), math.atan2(r10, r00)])
-
-
 def _cross_rows(w: np.ndarray, p: np.ndarray) -> np.ndarray:
     """w x p for one vector w and rows p (n, 3)."""
     w0, w1, w2 = w.tolist()
     return p @ np.array(((0.0, w2, -w1), (-w2, 0.0, w0), (w1, -w0, 0.0)))  # rows times skew(w)^T
-
-
-def wrap_angle(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 class WalkingController:

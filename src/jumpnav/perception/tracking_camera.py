@@ -22,6 +22,7 @@ import mujoco
 import numpy as np
 
 from jumpnav.errors import ModelError, ParameterError
+from jumpnav.rotations import rotation_rpy, rpy_from_rotation
 
 
 @dataclass(frozen=True)
@@ -64,20 +65,6 @@ class TrackingCameraParams:
     @property
     def is_perfect(self) -> bool:
         return all(getattr(self, f.name) == 0 for f in fields(self) if f.name != "rate_hz")
-
-
-def rotation_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    cr, sr, cp, sp, cy, sy = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.cos(yaw), math.sin(yaw)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
-
-
-def rpy_of(R: np.ndarray) -> tuple[float, float, float]:
-    """(roll, pitch, yaw) of a rotation matrix, inverse of :func:`rotation_rpy`."""
-    pitch = math.asin(max(-1.0, min(1.0, -R[2, 0])))
-    return math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])
 
 
 @dataclass(frozen=True)
@@ -144,7 +131,7 @@ class TrackingCamera:
             self.drift_xyz += self.rng.normal(0.0, 1.0, 3) * [sxy, sxy, p.drift_z_per_sqrt_m * math.sqrt(ds)]
             self.drift_yaw += self.rng.normal() * p.drift_yaw_per_sqrt_m * math.sqrt(ds)
         self._last_pos, self._last_time = pos, float(data.time)
-        roll, pitch, yaw = rpy_of(R)
+        roll, pitch, yaw = rpy_from_rotation(R)
         n = self.rng.normal(0.0, 1.0, 10)
         est_pos = pos + self.drift_xyz + n[0:3] * p.position_noise_m
         est_vel = lin + n[3:6] * p.velocity_noise_m_s

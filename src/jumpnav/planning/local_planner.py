@@ -35,6 +35,7 @@ import osqp
 from scipy import sparse
 
 from jumpnav.errors import ParameterError, SolveError
+from jumpnav.rotations import wrap_angle
 from jumpnav.validation import require_positive
 
 
@@ -77,10 +78,6 @@ class LocalPlan:
     v: np.ndarray
     solve_time_s: float
     status: str
-
-
-def wrap_angle(a):
-    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
 
 
 class LocalPlanner:

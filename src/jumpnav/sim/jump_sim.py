@@ -28,6 +28,7 @@ from jumpnav.control.jump_reference import JumpReference
 from jumpnav.errors import ParameterError
 from jumpnav.robot.mjcf import FRICTION_CONE, FRICTION_CONES, home_qpos
 from jumpnav.robot.params import RobotParams
+from jumpnav.rotations import roll_pitch_from_quats
 from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex, as_slice, joint_names
 from jumpnav.sim.jump_scene import WindowScene, build_window_scene
@@ -328,10 +329,7 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
     ctrl_t0 = n_stand * CONTROL_DT_S
     tl = ctrl.timeline()
     k_ref = np.maximum(k_log - tl.pd_delay_steps, 0)  # what the PD tracked
-    quat = qpos_log[:, root_q + 3:root_q + 7]
-    w, x, y, z = quat.T
-    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    roll, pitch = roll_pitch_from_quats(qpos_log[:, root_q + 3:root_q + 7])
     log = JumpLog(
         t_s=t_log - ctrl_t0, stage=tl.stage[k_log], q=qpos_log[:, qa], qd=qd_log,
         q_des=tl.q_des[k_ref], qd_des=tl.qd_des[k_ref], tau_ff=tl.tau_ff[k_log], tau_cmd=tau_cmd_log, tau=tau_log,
