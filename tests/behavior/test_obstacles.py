@@ -101,4 +101,5 @@ def test_sensed_sill_is_the_bar_top_not_the_highest_noisy_return(noisy):
     map_sill = float(np.nanmax(m.height[cells[:, 0], cells[:, 1]]))
     assert map_sill >= win.sill_m + 0.005           # the upper bound the map gives ...
     assert abs(ob.sill_m - win.sill_m) <= 0.005     # ... and the measured bar top
-    assert abs(ob.clearance_m - win.head_m) <= 0.005  # the map's clearance is rounded down to 1 cm
+    # the clearance comes from the map, rounded down to 1 cm: never above the head bar, at most 1 cm below
+    assert win.head_m - 0.01 - 1e-9 <= ob.clearance_m <= win.head_m
