@@ -36,8 +36,8 @@ from jumpnav.jump.options import JumpOptions, box_transfer_options, transfer_opt
 from jumpnav.jump.trajectory import save_npz
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import load_params
-from jumpnav.sim.jump_robustness import run_robustness
-from jumpnav.sim.jump_sim import JumpPerturbation, simulate_jump
+from jumpnav.runs.jump_robustness import run_robustness
+from jumpnav.runs.jump_sim import JumpPerturbation, simulate_jump
 
 CASES = (("paper: 0.13 m sill, 2.25 kg", 0.13, 0.60, 2.25, transfer_options),
          ("0.24 m sill, no payload", 0.24, 0.60, 0.0, transfer_options),

@@ -4,7 +4,7 @@
 
 The paper's case (0.13 m sill, 0.60 m head, 2.25 kg) is optimized with jumpnav's transfer
 options and written to MIT's ``jump.dat``. That file is played by
-:func:`jumpnav.sim.dat_playback.play_dat` (joint PD + tau/2 feed-forward, no trunk feedback, as
+:func:`jumpnav.runs.dat_playback.play_dat` (joint PD + tau/2 feed-forward, no trunk feedback, as
 MIT's jump controllers do) on pybullet_data's Mini Cheetah URDF in MuJoCo, over a grid of PD
 gains, and on jumpnav's own model as the peer in the same run. A halved feed-forward is the
 negative control. Writes benchmarks/results/urdf_playback.md.
@@ -22,7 +22,7 @@ from jumpnav.jump.options import transfer_options
 from jumpnav.jump.trajectory import read_dat, write_dat
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import load_params
-from jumpnav.sim.dat_playback import PlaybackGains, play_dat
+from jumpnav.runs.dat_playback import PlaybackGains, play_dat
 from jumpnav.sim.external_robot import external_window_scene
 from jumpnav.sim.jump_scene import build_window_scene
 from jumpnav.sim.pybullet_model import URDF_NAMING, urdf_spec
@@ -69,7 +69,7 @@ def main() -> None:
     body = f"""The paper's case optimized with `transfer_options()` (check passed: {res.success}, {solve_s:.0f} s),
 written to MIT's `jump.dat` and played as Cheetah-Software's jump controllers play it: a 700-step
 crouch, then joint PD to the file's angles and rates with half the lumped torque as feed-forward per
-leg, no trunk feedback, then a hold with Kp 25 / Kd 2 (`jumpnav.sim.dat_playback`). Success: no
+leg, no trunk feedback, then a hold with Kp 25 / Kd 2 (`jumpnav.runs.dat_playback`). Success: no
 window contact, no body part on the floor, every link past the window, tilt under 20 deg at the end.
 
 Clears the window at full feed-forward: {summary}.

@@ -27,7 +27,7 @@ import scipy.sparse as sp
 
 from jumpnav.control.mpc import ConvexMpc
 from jumpnav.control.qp_convert import condense, to_clarabel
-from jumpnav.control.walk_sim import constant_command, make_scene, random_commands, simulate_walk
+from jumpnav.runs.walk_sim import constant_command, make_scene, random_commands, simulate_walk
 from jumpnav.control.walking import CommandLimits, VelocityCommand, WalkingController, WalkingSettings
 from jumpnav.rotations import rpy_from_rotation
 from jumpnav.robot.params import load_params

@@ -237,7 +237,7 @@ def test_world_payload_within_limits_is_applied(tmp_path):
 
 # ---- output paths -------------------------------------------------------------------------
 def _no_simulation(monkeypatch):
-    import jumpnav.control.walk_sim as walk_sim
+    import jumpnav.runs.walk_sim as walk_sim
 
     def refuse(*a, **k):
         raise AssertionError("the simulation started although the input is bad")

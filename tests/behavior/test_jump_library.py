@@ -103,6 +103,7 @@ def test_verification_failure_tries_higher_sills_then_gives_up(tmp_path):
     assert lib.ruled_out(JumpRequest(0.14, 0.60, 0.05, 2.25)) is None
 
 
+@pytest.mark.slow
 def test_backend_falls_back_to_the_next_option_set(tmp_path):
     """The jump backend tries its option sets in order: a set that does not solve (here one
     IPOPT iteration) gives way to the next, whose real plan is written and returned."""

@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from jumpnav.control.walk_sim import constant_command, lay_down, make_scene, simulate_walk
+from jumpnav.runs.walk_sim import constant_command, lay_down, make_scene, simulate_walk
 from jumpnav.control.walking import CommandClippedWarning, VelocityCommand, WalkingController
 from jumpnav.rotations import rpy_from_rotation
 from jumpnav.errors import ParameterError

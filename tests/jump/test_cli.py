@@ -44,6 +44,7 @@ def test_infeasible_window_exits_1_without_trajectory(tmp_path, capsys):
     assert sorted(p.name for p in out.iterdir()) == ["summary.json"]
 
 
+@pytest.mark.slow
 def test_optimize_writes_every_file(tmp_path, capsys):
     out = tmp_path / "DIR"
     code = main(["jump", "optimize", "--sill", "0.13", "--head", "0.60", "--depth", "0.05", "--payload", "2.25",

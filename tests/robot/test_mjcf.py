@@ -9,7 +9,7 @@ from jumpnav.robot.params import JOINTS, LEGS, load_params
 from jumpnav.robot.planar import PlanarModel
 from jumpnav.sim.actuation import TorqueLimiter
 from jumpnav.sim.indexing import RobotIndex, joint_names
-from jumpnav.sim.stand import simulate_stand
+from jumpnav.runs.stand import simulate_stand
 
 
 @pytest.fixture(scope="module", params=[0.0, 2.25], ids=["bare", "payload"])

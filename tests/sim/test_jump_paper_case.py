@@ -21,7 +21,7 @@ from jumpnav.jump.trajectory import save_npz
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import load_params
 from jumpnav.sim.indexing import joint_names
-from jumpnav.sim.jump_sim import simulate_jump
+from jumpnav.runs.jump_sim import simulate_jump
 
 NAMES = joint_names()
 
@@ -121,7 +121,7 @@ def test_robustness_batch_reports_every_failure(paper_case):
     touchdown timing) of the paper's case: each failed trial names its reasons, the success
     rate is the count of successes, and at least one perturbed jump lands (the rate itself is a
     benchmark figure, BENCHMARKS.md)."""
-    from jumpnav.sim.jump_robustness import run_robustness
+    from jumpnav.runs.jump_robustness import run_robustness
 
     params, ref, _ = paper_case
     rep = run_robustness(params, ref, trials=10, seed=0)

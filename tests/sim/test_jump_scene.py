@@ -18,7 +18,7 @@ from jumpnav.robot.mjcf import WORLD_CONAFFINITY, WORLD_CONTYPE  # noqa: E402
 from jumpnav.robot.params import load_params  # noqa: E402
 from jumpnav.sim.indexing import RobotIndex  # noqa: E402
 from jumpnav.sim.jump_scene import build_window_scene  # noqa: E402
-from jumpnav.sim.jump_sim import JumpPerturbation, JumpSimConfig, simulate_jump  # noqa: E402
+from jumpnav.runs.jump_sim import JumpPerturbation, JumpSimConfig, simulate_jump  # noqa: E402
 
 BARS = np.array([[0.5, 0.55, 0.0, 0.13], [0.5, 0.55, 0.60, 2.0]])
 

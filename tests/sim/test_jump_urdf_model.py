@@ -25,7 +25,7 @@ from jumpnav.jump.window import Window
 from jumpnav.robot.params import LEGS, load_params
 from jumpnav.sim.external_robot import external_window_scene
 from jumpnav.sim.indexing import joint_names
-from jumpnav.sim.jump_sim import simulate_jump
+from jumpnav.runs.jump_sim import simulate_jump
 
 JOINT_COLUMNS = slice(3, 7)
 """The planar hip and knee columns of q and qd (and all 4 torque columns)."""

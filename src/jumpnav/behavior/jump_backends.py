@@ -1,5 +1,5 @@
 """The jump library's optimizer and verifier: the jump optimization (:mod:`jumpnav.jump`, CasADi
-+ IPOPT with its independent check) and the MuJoCo jump simulation (:mod:`jumpnav.sim.jump_sim`,
++ IPOPT with its independent check) and the MuJoCo jump simulation (:mod:`jumpnav.runs.jump_sim`,
 the 3D robot under its torque limits, window contacts counted).
 
 ``optimize(request, out_dir)`` writes ``trajectory.npz`` and ``summary.json`` into ``out_dir``
@@ -119,7 +119,7 @@ class JumpBackends:
 
     def verify(self, out: Path, payload_kg: float) -> tuple[bool, str, dict]:
         from jumpnav.control.jump_reference import load_reference
-        from jumpnav.sim.jump_sim import JumpSimConfig, simulate_jump
+        from jumpnav.runs.jump_sim import JumpSimConfig, simulate_jump
 
         params = self._params_for(payload_kg)
         try:

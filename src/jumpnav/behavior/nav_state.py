@@ -20,10 +20,10 @@ from jumpnav.behavior.nav_maps import NavMaps
 from jumpnav.behavior.state_machine import Decision, Mode, ObstacleAhead
 from jumpnav.control.jump_controller import JumpController
 from jumpnav.control.walking import VelocityCommand
-from jumpnav.sim.jump_sim import JumpLog
+from jumpnav.runs.jump_sim import JumpLog
 
 JUMP_LOG_FIELDS = ("t_s", "stage", "q", "qd", "q_des", "qd_des", "tau_ff", "tau_cmd", "tau", "base", "roll_pitch_deg")
-"""The per-step arrays of a :class:`jumpnav.sim.jump_sim.JumpLog`, in its field order."""
+"""The per-step arrays of a :class:`jumpnav.runs.jump_sim.JumpLog`, in its field order."""
 RUN_LOG_FIELDS = ("t", "base_pos", "base_rpy", "mode", "waypoint", "cmd", "base_vel")
 """The arrays of ``log.npz``."""
 

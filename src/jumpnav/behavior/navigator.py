@@ -116,7 +116,7 @@ class NavigatorConfig:
 @dataclass
 class NavResult:
     """summary (the summary.json object), log (the log.npz arrays), snapshots (Fig. 5), events,
-    jump_logs (one :class:`jumpnav.sim.jump_sim.JumpLog` per jump, for Fig. 6)."""
+    jump_logs (one :class:`jumpnav.runs.jump_sim.JumpLog` per jump, for Fig. 6)."""
 
     summary: dict
     log: dict

@@ -81,7 +81,7 @@ def _setup(args):
 
 def _simulate(args) -> int:
     from jumpnav.control.jump_gains import JumpGains
-    from jumpnav.sim.jump_sim import simulate_jump
+    from jumpnav.runs.jump_sim import simulate_jump
     from jumpnav.sim.jump_video import VideoRecorder, VideoUnavailable
     from jumpnav.viz.jump_tracking import plot_jump_tracking
 
@@ -136,7 +136,7 @@ def _print_result(r) -> None:
 
 
 def _robustness(args) -> int:
-    from jumpnav.sim.jump_robustness import run_robustness
+    from jumpnav.runs.jump_robustness import run_robustness
 
     params, reference = _setup(args)
     say = info if args.json else print

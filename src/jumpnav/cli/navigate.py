@@ -36,7 +36,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_navigate)
 
 
-JUMP_CODE = ("robot/*.py", "robot/data/*.toml", "jump/*.py", "control/*.py", "sim/*.py", "behavior/jump_backends.py")
+JUMP_CODE = ("robot/*.py", "robot/data/*.toml", "jump/*.py", "control/*.py", "sim/*.py", "runs/*.py",
+             "rotations.py", "behavior/jump_backends.py")
 """Source files whose change invalidates cached jumps (optimizer, controller, verifier)."""
 
 

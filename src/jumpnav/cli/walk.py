@@ -49,7 +49,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _walk(args) -> int:
-    from jumpnav.control.walk_sim import constant_command, random_commands, simulate_walk
+    from jumpnav.runs.walk_sim import constant_command, random_commands, simulate_walk
     from jumpnav.control.walking import CommandLimits, VelocityCommand
 
     if args.duration > MAX_DURATION_S:

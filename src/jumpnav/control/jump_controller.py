@@ -47,7 +47,8 @@ from jumpnav.control.jump_statics import static_lumped_torques
 from jumpnav.robot.leg import (TRUNK_PITCH_TORQUE_PER_HIP_TORQUE, LegGeometry3D, foot_jacobian, foot_position,
                               inverse_kinematics, sagittal_jacobian)
 from jumpnav.control.srb_model import rz
-from jumpnav.control.walking import VelocityCommand, WalkingController
+from jumpnav.control.mpc import MpcSettings
+from jumpnav.control.walking import VelocityCommand, WalkingController, WalkingSettings
 from jumpnav.errors import ParameterError
 from jumpnav.robot.params import JOINTS, LEGS, RobotParams
 from jumpnav.robot.planar import PlanarModel
@@ -230,7 +231,8 @@ class JumpController:
         self._foot_geoms = idx.foot_geoms
         self._robot_geom = model.body_rootid[model.geom_bodyid] == model.body_rootid[idx.trunk_body]
         if self.gains.landing_mode == "balance" and (self._walk is None or self._walk_model is not model):
-            self._walk = WalkingController(self.params, model, naming=self.naming)
+            settings = WalkingSettings(mpc=MpcSettings(weights=self.gains.landing_mpc))
+            self._walk = WalkingController(self.params, model, settings=settings, naming=self.naming)
             self._walk_model = model
 
     def start(self, t0_s: float, data: mujoco.MjData | None = None, q_stand: np.ndarray | None = None) -> None:

@@ -18,8 +18,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
+from enum import StrEnum
 
 from jumpnav.control.joint_pd import STAND_KD, STAND_KP
+from jumpnav.control.mpc import MpcWeights
 from jumpnav.errors import ParameterError
 
 
@@ -48,8 +50,11 @@ class PhaseGains:
         return PhaseGains(*((1 - s) * getattr(self, f.name) + s * getattr(other, f.name) for f in fields(self)))
 
 
-LANDING_MODES = ("balance", "absorb", "plan")
-"""How the jump controller lands (see :attr:`JumpGains.landing_mode`)."""
+class LandingMode(StrEnum):
+    """How the jump controller lands (see :attr:`JumpGains.landing_mode`)."""
+    BALANCE = "balance"
+    ABSORB = "absorb"
+    PLAN = "plan"
 
 
 @dataclass(frozen=True)
@@ -114,6 +119,10 @@ class JumpGains:
             at ``runout_decel_m_s2``, then stands: a robot arriving faster than its feet can
             brake from where they landed steps to stop instead of tipping over them. 0 speed:
             never.
+        landing_mpc: the state weights of the walking controller's convex MPC that catches the
+            landing, trots out and stands (the walking default weighs roll and pitch 50): a
+            landing arrives rotating nose-down about the front feet, and the stand must stop that
+            rotation before it tips the trunk over; walking itself keeps its own weights.
         friction_compensation: add the joints' dry friction and viscous damping (from the
             robot parameters) along the desired joint speed to the feed-forward torque of the
             jump; the planar plan has no joint friction, and in the flight and the swing of the
@@ -149,7 +158,7 @@ class JumpGains:
     pitch_kd: float = 8.0
     height_kp: float = 0.0
     height_kd: float = 0.0
-    landing_mode: str = "balance"
+    landing_mode: LandingMode = LandingMode.BALANCE
     landing_s: float = 0.4
     friction_compensation: bool = True
     abad_feedforward: bool = True
@@ -164,8 +173,11 @@ class JumpGains:
     runout_speed_m_s: float = 0.5
     runout_decel_m_s2: float = 1.5
     runout_after_s: float = 0.15
+    landing_mpc: MpcWeights = field(default_factory=lambda: MpcWeights(roll=400.0, pitch=400.0))
 
     def __post_init__(self):
+        if not isinstance(self.landing_mpc, MpcWeights):
+            raise ParameterError(f"landing_mpc must be MpcWeights, got {type(self.landing_mpc).__name__}")
         for name in ("all_feet", "rear_feet", "flight", "landing_start", "landing_end", "stand"):
             if not isinstance(getattr(self, name), PhaseGains):
                 raise ParameterError(f"{name} must be PhaseGains, got {type(getattr(self, name)).__name__}")
@@ -176,8 +188,11 @@ class JumpGains:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ParameterError(f"{name} must be a finite number >= 0, got {v!r}")
-        if self.landing_mode not in LANDING_MODES:
-            raise ParameterError(f"landing_mode must be one of {', '.join(LANDING_MODES)}, got {self.landing_mode!r}")
+        try:
+            object.__setattr__(self, "landing_mode", LandingMode(self.landing_mode))
+        except ValueError:
+            raise ParameterError(f"landing_mode must be one of {', '.join(m.value for m in LandingMode)}, "
+                                 f"got {self.landing_mode!r}") from None
         if not (isinstance(self.touchdown_after, (int, float)) and 0.0 <= self.touchdown_after < 1.0):
             raise ParameterError(f"touchdown_after must be a fraction of the flight in [0, 1), got "
                                  f"{self.touchdown_after!r}")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields, replace
+from enum import StrEnum
 from typing import Any, Mapping
 
 from jumpnav.errors import ParameterError
@@ -53,6 +54,42 @@ class CostWeights:
             v = getattr(self, f.name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ParameterError(f"cost weight {f.name} must be a finite number >= 0, got {v!r}")
+
+
+class Geometry(StrEnum):
+    """How the robot is kept off the bars (:attr:`JumpOptions.geometry`)."""
+    BOX = "box"
+    PARTS = "parts"
+
+
+class ObcaNorm(StrEnum):
+    """The OBCA dual normalisation (:attr:`JumpOptions.obca_norm`)."""
+    SIGNED = "signed"
+    DISTANCE = "distance"
+
+
+class ContactModel(StrEnum):
+    """How contact feet are held (:attr:`JumpOptions.contact_model`)."""
+    POSITION = "position"
+    ACCELERATION = "acceleration"
+
+
+class Touchdown(StrEnum):
+    """How the flight meets the landing (:attr:`JumpOptions.touchdown`)."""
+    IMPACT = "impact"
+    SOFT = "soft"
+
+
+class BoxCenter(StrEnum):
+    """The bounding box centre (:attr:`JumpOptions.box_center`)."""
+    FREE = "free"
+    MEAN = "mean"
+
+
+MODE_FIELDS = {"geometry": Geometry, "obca_norm": ObcaNorm, "contact_model": ContactModel,
+               "touchdown": Touchdown, "box_center": BoxCenter}
+"""JumpOptions fields that take one of a fixed set of modes, and their enums (a plain string of
+the same value is accepted and converted)."""
 
 
 SOLVER_ONLY_FIELDS = frozenset({"max_iter", "tol", "max_cpu_s", "continuation"})
@@ -155,7 +192,7 @@ class JumpOptions:
     land_at_rest: bool = False
     min_trunk_height_m: float = 0.0
     rolling_foot: bool = False
-    geometry: str = "box"
+    geometry: Geometry = Geometry.BOX
     swing_clearance_m: float = 0.0
     stance_force_min_n: float = 0.0
     constrained_friction: bool = False
@@ -163,11 +200,11 @@ class JumpOptions:
     landing_knee_height_m: float = 0.0
     delta_max_m: float = 0.0005
     link_radius_m: float = 0.02
-    obca_norm: str = "signed"
-    contact_model: str = "position"
-    touchdown: str = "impact"
+    obca_norm: ObcaNorm = ObcaNorm.SIGNED
+    contact_model: ContactModel = ContactModel.POSITION
+    touchdown: Touchdown = Touchdown.IMPACT
     impulse_max_ns: float = 15.0
-    box_center: str = "free"
+    box_center: BoxCenter = BoxCenter.FREE
     continuation: bool = False
     max_iter: int = 1500
     tol: float = 1e-6
@@ -202,16 +239,13 @@ class JumpOptions:
                 raise ParameterError(f"{k} must be True or False, got {getattr(self, k)!r}")
         if self.grf_z_min_n >= self.grf_z_max_n:
             raise ParameterError("grf_z_min_n must be below grf_z_max_n")
-        if self.obca_norm not in ("signed", "distance"):
-            raise ParameterError(f"obca_norm must be 'signed' or 'distance', got {self.obca_norm!r}")
-        if self.contact_model not in ("position", "acceleration"):
-            raise ParameterError(f"contact_model must be 'position' or 'acceleration', got {self.contact_model!r}")
-        if self.touchdown not in ("impact", "soft"):
-            raise ParameterError(f"touchdown must be 'impact' or 'soft', got {self.touchdown!r}")
-        if self.geometry not in ("box", "parts"):
-            raise ParameterError(f"geometry must be 'box' or 'parts', got {self.geometry!r}")
-        if self.box_center not in ("free", "mean"):
-            raise ParameterError(f"box_center must be 'free' or 'mean', got {self.box_center!r}")
+        for name, enum in MODE_FIELDS.items():
+            v = getattr(self, name)
+            try:
+                object.__setattr__(self, name, enum(v))
+            except ValueError:
+                raise ParameterError(f"{name} must be one of {', '.join(repr(m.value) for m in enum)}, "
+                                     f"got {v!r}") from None
         if not (isinstance(self.max_iter, int) and self.max_iter > 0):
             raise ParameterError(f"max_iter must be a positive integer, got {self.max_iter!r}")
 

@@ -32,7 +32,7 @@ from jumpnav.robot.params import RobotParams
 from jumpnav.robot.planar import PlanarModel
 
 GRAVITY_M_S2 = 9.81
-from jumpnav.sim.jump_sim import JumpPerturbation, JumpSimConfig, JumpSimResult, simulate_jump
+from jumpnav.runs.jump_sim import JumpPerturbation, JumpSimConfig, JumpSimResult, simulate_jump
 
 
 @dataclass(frozen=True)
