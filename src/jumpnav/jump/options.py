@@ -118,11 +118,11 @@ class JumpOptions:
             left unused by the plan [-], so that the tracking controller has authority for
             feedback and a 10 % weaker motor can still execute it (0 = plan at the limits).
         pitch_touchdown_max_rad: largest |pitch| at touchdown and throughout the landing
-            phase [rad] (the plans without it touch down at 13-20 deg; "landed upright" in
-            MuJoCo allows 20 deg); ``inf`` disables it.
+            phase [rad] ("landed upright" in MuJoCo allows 20 deg, and the trunk keeps
+            rotating nose-down after the touchdown); ``inf`` disables it.
         pitch_takeoff_max_rad: largest |pitch| in the take-off phases (1, 2) [rad]; ``inf``
-            disables it. Without it the transfer plans bow the trunk nose-down over the front
-            feet and then rear up by ~50 deg on the back feet before the lift-off.
+            disables it. Without it the plans bow the trunk nose-down over the front feet and
+            then rear up steeply on the back feet before the lift-off.
         land_at_rest: the final node has qd = 0 (all 7 coordinates): the trajectory ends in
             the state the stand controller takes over.
         rolling_foot: the contact constraint, the ground forces and the impact act at the
@@ -146,9 +146,8 @@ class JumpOptions:
             contact-constrained forces (those the dynamics give for the plan's state and torques
             with the contact feet held, as in the check's re-integration and in MuJoCo) at
             every node and interval midpoint. Without it the cone holds for the nodes' force
-            variables only, which the pinned-contact collocation leaves up to ~10 N off the
-            constrained forces; a plan on the cone then needs up to twice its friction
-            (measured on the paper's case: 0.72 at the front feet for 0.35).
+            variables only, which the pinned-contact collocation can leave several newtons off the
+            constrained forces, so that a plan on the cone needs more friction than it states.
         min_knee_height_m: in the take-off phases (1, 2) both knees stay this high above the
             floor [m] (at least link_radius_m; in MuJoCo a slipping rear foot brings a low knee
             and thigh onto the floor); 0 = link_radius_m.
@@ -168,10 +167,11 @@ class JumpOptions:
         impulse_max_ns: bound on the total normal impulse at touchdown [N s].
         box_center: "free" (the box centre P is a decision variable) or "mean" (P is the mean of
             the key points, as in paper eq. 14).
-        continuation: a cold solve starts with the problem without the transfer constraints
-            (:func:`jumpnav.jump.optimize.relaxed_transfer_options`) from the ballistic guess and
-            solves this one from its solution, instead of trying this one from the guess first
-            (which with ``geometry="parts"`` converges, but in ~3x the time).
+        continuation: a cold solve first solves the paper's formulation with this geometry and
+            foot model (:func:`jumpnav.jump.optimize.continuation_options`) from the ballistic
+            guess, and starts this problem from its solution resampled onto this grid, instead
+            of starting this problem from the ballistic guess (which converges less often and
+            more slowly with the "parts" geometry).
         max_iter: IPOPT iteration limit.
         tol: IPOPT convergence tolerance.
         max_cpu_s: IPOPT time limit per solve [s].

@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Phase:
-    """One jump phase: number (1-4), name, feet in contact, friction coefficient [-]."""
+    """One jump phase: number (1-4), name, feet in contact, and whether it is a take-off phase
+    (1, 2: the feet push the robot off the floor)."""
 
     number: int
     name: str

@@ -37,7 +37,8 @@ Constraints (named blocks, see :meth:`JumpProblem.block_names`):
   foot's force is zero at the end of phases 1 and 2; with a soft touchdown both forces start
   at zero).
 
-The window is an NLP parameter (8 numbers: the two bar rectangles, and x_obs), so one built
+The window is an NLP parameter (11 numbers: the two bar rectangles, x_obs, the window's near
+and far faces; :func:`window_parameters`), so one built
 problem serves every window: that is what makes warm starts from a neighbour cheap.
 """
 

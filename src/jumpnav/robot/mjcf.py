@@ -47,14 +47,12 @@ FRICTION_CONE = "elliptic"
 IMPRATIO = 1.0
 """MuJoCo's friction cone and frictional-to-normal impedance ratio of every jumpnav scene.
 
-The elliptic cone is Coulomb's, |f_t| <= mu f_n. MuJoCo's default pyramidal cone bounds
-|f_1| + |f_2| <= mu f_n instead, so a foot that pushes forward and sideways at once slides
-early: the jump's stance feet, pushed apart by |f_y| ~ 0.1 f_n, slid at friction 0.4-0.5 with
-|f_x|/f_n ~ 0.38, and in the flight the trunk was 2.7 deg off the plan's pitch (0.6 deg with
-the elliptic cone, paper case, same controller). impratio stays MuJoCo's default 1: MuJoCo
-Menagerie's quadrupeds use 100 (friction as stiff as the normal contact), with which the
-paper's jump lands its front thighs on the head bar (trunk 12 cm off the plan): the plans and
-gains here are measured with 1 (docs/jump_control.md)."""
+The elliptic cone is Coulomb's, |f_t| <= mu f_n, the cone the jump NLP plans with. MuJoCo's
+default pyramidal cone bounds |f_1| + |f_2| <= mu f_n instead, so a foot that pushes forward
+and sideways at once (the jump's stance feet are pushed apart a little) slides earlier than
+the plan allows. impratio stays MuJoCo's default 1 (MuJoCo Menagerie's quadrupeds use 100,
+friction as stiff as the normal contact): the gains and plans are tuned with 1
+(docs/jump_control.md)."""
 THIGH_RADIUS_M = 0.022
 SHANK_RADIUS_M = 0.010
 ABAD_RADIUS_M = 0.035
