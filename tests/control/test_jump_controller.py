@@ -52,7 +52,7 @@ def test_eq18_each_leg_half_the_lumped_torque(params, ref):
     t = 10.0 + c.jump_start_s + 0.2  # phase 1 or 2
     q_des, qd_des, ff, kp, kd = c.desired(t)
     k = int(round(0.2 / 0.001))
-    assert ff[NAMES.index("FL_hip")] == pytest.approx(0.5 * ref.resample(0.001).tau_nm[k, 0])
+    assert ff[NAMES.index("FL_hip")] == pytest.approx(0.5 * ref.resample(0.001).tau[k, 0])
     assert ff[NAMES.index("FR_hip")] == ff[NAMES.index("FL_hip")]
     q = q_des + 0.01
     qd = qd_des - 0.5
@@ -68,7 +68,7 @@ def test_landing_gains_interpolated_and_ff_scaled(params, ref):
     c = JumpController(params, ref, g)
     c.start(0.0, q_stand=planar_to_legs(ref.q[:1, 3:])[0])
     r = c.ref
-    t_land, t_end = r.landing_start_s, r.duration_s
+    t_land, t_end = ref.phase_start_s(4), r.duration_s
     hip = NAMES.index("RR_hip")
     _, _, ff0, kp0, kd0 = c.desired(c.jump_start_s + t_land)
     _, _, ffm, kpm, _ = c.desired(c.jump_start_s + 0.5 * (t_land + t_end))
@@ -76,8 +76,8 @@ def test_landing_gains_interpolated_and_ff_scaled(params, ref):
     assert kp0[hip] == pytest.approx(10, abs=0.3) and kp1[hip] == pytest.approx(30)
     assert kpm[hip] == pytest.approx(20, abs=0.3)
     assert kd1[NAMES.index("RR_knee")] == pytest.approx(3)
-    k = r.index(t_land)
-    assert ff0[NAMES.index("FL_hip")] == pytest.approx(0.4 * 0.5 * r.tau_nm[k, 0])
+    k = int(round(t_land / r.dt_s))
+    assert ff0[NAMES.index("FL_hip")] == pytest.approx(0.4 * 0.5 * r.tau[k, 0])
     assert c.phase_at(c.jump_start_s + t_land + 0.01) == "landing"
 
 
@@ -93,7 +93,7 @@ def test_absorb_landing_moves_to_the_stand_pose(params, ref):
     q0, _, ff0, kp0, _ = c.desired(t_td)
     q1, qd1, ff1, kp1, _ = c.desired(t_td + 0.3)
     np.testing.assert_allclose(q0, planar_to_legs(r.q[k:k + 1, 3:])[0])  # the planned touchdown pose
-    np.testing.assert_allclose(ff0[NAMES.index("FL_hip")], 0.4 * 0.5 * r.tau_nm[k, 0])
+    np.testing.assert_allclose(ff0[NAMES.index("FL_hip")], 0.4 * 0.5 * r.tau[k, 0])
     np.testing.assert_allclose(q1, stand, atol=1e-4)
     np.testing.assert_allclose(ff1, c._static_ff, atol=0.02)
     assert kp0[NAMES.index("RR_knee")] == pytest.approx(12) and kp1[NAMES.index("RR_knee")] == pytest.approx(36, abs=0.1)
@@ -130,7 +130,7 @@ def test_bad_inputs(params, ref):
         PhaseGains(-1.0, 1.0, 1.0, 1.0)
     with pytest.raises(ParameterError, match="landing_ff_scale"):
         JumpGains(landing_ff_scale=float("nan"))
-    with pytest.raises(ParameterError, match="JumpReference"):
+    with pytest.raises(ParameterError, match="must be a Trajectory"):
         JumpController(params, {"t": 1})
 
 
@@ -241,7 +241,7 @@ def test_abad_feedforward_is_minus_jacobian_transpose_of_the_planned_force(param
         mujoco.mj_forward(model, data)
         for leg in ("FL", "FR", "RL", "RR"):
             c = 0 if leg[0] == "F" else 2
-            f = np.array([0.5 * r.grf_n[k, c], 0.0, 0.5 * r.grf_n[k, c + 1]])
+            f = np.array([0.5 * r.grf[k, c], 0.0, 0.5 * r.grf[k, c + 1]])
             jac = np.zeros((3, model.nv))
             mujoco.mj_jacSite(model, data, jac, None, model.site(f"{leg}_foot_site").id)
             want = -jac[:, model.jnt_dofadr[model.joint(f"{leg}_abad").id]] @ f

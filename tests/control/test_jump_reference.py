@@ -41,9 +41,9 @@ def test_resample_is_linear_interpolation(params, good):
     a["q"][:, 3] += np.linspace(0, 0.4, len(a["t"]))  # front hip ramps 0.4 rad
     ref = validate_arrays(a, params)
     r = ref.resample(0.001)
-    assert r.dt_s == 0.001 and r.t_s[-1] == pytest.approx(0.8)
+    assert r.dt_s == 0.001 and r.t[0] == 0.0 and r.t[-1] == pytest.approx(0.8)
     # a ramp stays a ramp at every 1 ms sample
-    expect = a["q"][0, 3] + 0.4 * r.t_s / 0.8
+    expect = a["q"][0, 3] + 0.4 * r.t / 0.8
     assert np.max(np.abs(r.q[:, 3] - expect)) < 1e-12
     assert set(np.unique(r.phase)) == {1, 2, 3, 4}
 

@@ -46,11 +46,11 @@ def _mirrored(ref):
     q, qd = ref.q.copy(), ref.qd.copy()
     q[:, JOINT_COLUMNS] *= -1
     qd[:, JOINT_COLUMNS] *= -1
-    return replace(ref, q=q, qd=qd, tau_nm=-ref.tau_nm)
+    return replace(ref, q=q, qd=qd, tau=-ref.tau)
 
 
 def _urdf_scene(params, ref):
-    return external_window_scene(params, urdf_spec(), URDF_NAMING, ref.obstacles_m)
+    return external_window_scene(params, urdf_spec(), URDF_NAMING, ref.obstacles)
 
 
 @pytest.mark.xfail(strict=True, reason="known gap (issue 14): on pybullet_data's URDF the paper plan's front toes "
@@ -68,8 +68,7 @@ def test_mirrored_plan_is_refused_and_fails_on_the_urdf_model(plan, tmp_path):
     params, d = plan
     ref = load_reference(d, params)
     mirrored = _mirrored(ref)
-    np.savez(tmp_path / "trajectory.npz", t=mirrored.t_s, q=mirrored.q, qd=mirrored.qd, tau=mirrored.tau_nm,
-             grf=mirrored.grf_n, phase=mirrored.phase, points=mirrored.points_m, obstacles=mirrored.obstacles_m)
+    save_npz(mirrored, tmp_path / "trajectory.npz")
     with pytest.raises(ParameterError, match="knee"):  # negative knee angles are outside the range
         load_reference(tmp_path, params)
     res, _, _ = simulate_jump(params, mirrored, scene=_urdf_scene(params, ref))
@@ -104,7 +103,7 @@ def test_jump_dat_stance_feet_stay_put_on_the_urdf(plan):
     params, d = plan
     dat = read_dat(d / "jump.dat")
     ref = load_reference(d, params)
-    k = np.searchsorted(ref.t_s - ref.t_s[0], np.arange(len(dat)) * 0.001, side="right") - 1
+    k = np.searchsorted(ref.t - ref.t[0], np.arange(len(dat)) * 0.001, side="right") - 1
     phase = ref.phase[np.clip(k, 0, len(ref.phase) - 1)]
     slide = _stance_slide(dat[:, :7], phase)
     assert max(slide.values()) < 0.03, slide

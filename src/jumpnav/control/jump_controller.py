@@ -42,7 +42,6 @@ import mujoco
 import numpy as np
 
 from jumpnav.control.jump_gains import JumpGains, PhaseGains
-from jumpnav.control.jump_reference import PHASE_NAMES, JumpReference
 from jumpnav.control.jump_statics import static_lumped_torques
 from jumpnav.robot.leg import (TRUNK_PITCH_TORQUE_PER_HIP_TORQUE, LegGeometry3D, foot_jacobian, foot_position,
                               inverse_kinematics, sagittal_jacobian)
@@ -50,6 +49,8 @@ from jumpnav.control.srb_model import rz
 from jumpnav.control.mpc import MpcSettings
 from jumpnav.control.walking import VelocityCommand, WalkingController, WalkingSettings
 from jumpnav.errors import ParameterError
+from jumpnav.jump.phases import PHASES
+from jumpnav.jump.trajectory import Trajectory
 from jumpnav.robot.params import JOINTS, LEGS, RobotParams
 from jumpnav.robot.planar import PlanarModel
 from jumpnav.rotations import pitch_from_quat, yaw_from_quat
@@ -60,7 +61,7 @@ HOLD_AFTER_S = 0.1
 """How long the trunk must be slow before the balance landing hands over to the joint hold [s]."""
 HOLD_POSITION_M = 0.02
 """...and how near the balance stand's position target (where the plan ends) it must be [m]."""
-STAGES = ("crouch",) + tuple(PHASE_NAMES[p] for p in (1, 2, 3, 4)) + ("stand",)
+STAGES = ("crouch",) + tuple(ph.name for ph in PHASES) + ("stand",)
 """Names reported by :attr:`JumpController.phase`, in the order they happen."""
 
 # planar column (3..6) of each leg's hip and knee
@@ -131,10 +132,10 @@ class JumpController:
         dt_s: control period [s] (1 ms).
     """
 
-    def __init__(self, params: RobotParams, reference: JumpReference, gains: JumpGains | None = None,
+    def __init__(self, params: RobotParams, reference: Trajectory, gains: JumpGains | None = None,
                  dt_s: float = CONTROL_DT_S, naming: RobotNaming = JUMPNAV_NAMING):
-        if not isinstance(reference, JumpReference):
-            raise ParameterError(f"reference must be a JumpReference (see load_reference), got "
+        if not isinstance(reference, Trajectory):
+            raise ParameterError(f"reference must be a Trajectory (see load_reference), got "
                                  f"{type(reference).__name__}")
         self.params = params
         self.reference = reference
@@ -143,6 +144,7 @@ class JumpController:
         self.naming = naming
         """The names of the driven model's joints, trunk and feet (jumpnav's by default)."""
         self.ref = reference.resample(self.dt_s)
+        """The reference on the control grid (times from its start)."""
         self._qpos_adr: np.ndarray | None = None
         self._dof_adr: np.ndarray | None = None
         self._all_legs = [(i, LegGeometry3D.from_params(params, leg)) for i, leg in enumerate(LEGS)]
@@ -172,10 +174,10 @@ class JumpController:
     # ---- the jump part of the timeline, independent of the starting pose ---------
     def _jump_arrays(self) -> None:
         r, g = self.ref, self.gains
-        n = len(r.t_s)
+        n = len(r.t)
         self._jump_q = planar_to_legs(r.q[:, 3:])
         self._jump_qd = planar_to_legs(r.qd[:, 3:])
-        ff = planar_to_legs(r.tau_nm, scale=0.5 * g.ff_scale)
+        ff = planar_to_legs(r.tau, scale=0.5 * g.ff_scale)
         if g.friction_compensation:
             a = self.params.actuator
             qd_des = planar_to_legs(r.qd[:, 3:])
@@ -184,14 +186,14 @@ class JumpController:
             ff += self._abad_feedforward()
         kp = np.zeros((n, 12))
         kd = np.zeros((n, 12))
-        t_land = r.landing_start_s
+        t_land = self.reference.phase_start_s(4)  # the planned touchdown, from the nodes
         t_end = r.duration_s
         for k in range(n):
             p = int(r.phase[k])
             if p < 4:
                 kp[k], kd[k] = _gain_rows(g.phase(p), g.abad_kp, g.abad_kd)
             else:
-                s = 0.0 if t_end <= t_land else (r.t_s[k] - t_land) / (t_end - t_land)
+                s = 0.0 if t_end <= t_land else (r.t[k] - t_land) / (t_end - t_land)
                 kp[k], kd[k] = _gain_rows(g.landing_start.blend(g.landing_end, float(np.clip(s, 0, 1))),
                                           g.abad_kp, g.abad_kd)
                 ff[k] *= g.landing_ff_scale
@@ -210,12 +212,12 @@ class JumpController:
         stance foot's half of its lumped planned force, turned into the trunk's axes by the
         planned pitch, at the planned hip and knee angles (abad 0); zero off the take-off."""
         r = self.ref
-        out = np.zeros((len(r.t_s), 12))
+        out = np.zeros((len(r.t), 12))
         for k in np.flatnonzero(r.phase <= 2):
             cp, sp = math.cos(r.q[k, 2]), math.sin(r.q[k, 2])
             for i, geo in self._all_legs:
-                c = 0 if geo.leg[0] == "F" else 2  # columns of grf_n; q[3 + c], q[4 + c]: hip, knee
-                fx_w, fz_w = 0.5 * r.grf_n[k, c], 0.5 * r.grf_n[k, c + 1]
+                c = 0 if geo.leg[0] == "F" else 2  # columns of grf; q[3 + c], q[4 + c]: hip, knee
+                fx_w, fz_w = 0.5 * r.grf[k, c], 0.5 * r.grf[k, c + 1]
                 f = np.array([fx_w * cp - fz_w * sp, 0.0, fx_w * sp + fz_w * cp])
                 out[k, 3 * i] = -float(foot_jacobian(geo, (0.0, r.q[k, 3 + c], r.q[k, 4 + c]))[:, 0] @ f)
         return out

@@ -1,40 +1,30 @@
-"""The reference a jump controller plays: an optimized planar trajectory, validated and
-resampled at the control rate.
+"""The reference a jump controller plays: an optimized planar trajectory, read and validated
+against the robot it is played on.
 
-A trajectory directory (written by ``jumpnav jump optimize``) holds ``trajectory.npz`` with
-
-    t (N) [s], q (N x 7), qd (N x 7) in the planar model's order
-    (x, z, pitch, front hip, front knee, back hip, back knee) [m, rad, m/s, rad/s],
-    tau (N x 4) lumped torques (front hip, front knee, back hip, back knee) [N m],
-    grf (N x 4) ground forces (front x, front z, back x, back z) [N],
-    phase (N) in 1..4 (all feet, rear feet, flight, landing),
-    points (N x 6 x 2) key points (x, z) [m], obstacles (K x 4) bars (xmin, xmax, zmin, zmax) [m].
+A trajectory directory (written by ``jumpnav jump optimize``) holds ``trajectory.npz``, its
+arrays as described in :mod:`jumpnav.jump.trajectory`.
 
 :func:`load_reference` refuses a file before anything moves (a :class:`ParameterError` naming
 the array and what was expected) when an array is missing or has the wrong shape, holds NaN
 or infinity, when time does not increase, when phases are out of order, or when a torque is
 beyond the lumped limits (twice one leg's, including the torque-speed curve at the
-trajectory's own joint speeds).
-
-Paper section VI-A: "the reference joint trajectory and torque input are then linearly
-interpolated with a 1 kHz sample rate"; :meth:`JumpReference.resample` does that once, so the
-controller only indexes arrays at run time.
+trajectory's own joint speeds). It returns a :class:`jumpnav.jump.trajectory.Trajectory`
+(its ``source`` the file read); the controller resamples it at the control rate with
+:meth:`Trajectory.resample`.
 """
 
 from __future__ import annotations
 
 import zipfile
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from jumpnav.errors import ParameterError
+from jumpnav.jump.trajectory import Trajectory
 from jumpnav.robot.params import RobotParams
 
 TRAJECTORY_FILE = "trajectory.npz"
-PHASE_NAMES = {1: "all_feet", 2: "rear_feet", 3: "flight", 4: "landing"}
-"""Phase numbers of the trajectory and their names (paper section III-B)."""
 LUMPED_JOINTS = ("front_hip", "front_knee", "back_hip", "back_knee")
 TORQUE_TOLERANCE = 1e-3
 """Relative tolerance on the torque limits [-] (the optimizer's constraint tolerance)."""
@@ -52,104 +42,13 @@ _SHAPES: dict[str, tuple] = {
 }
 
 
-@dataclass(frozen=True)
-class JumpReference:
-    """A validated jump trajectory (arrays as in the module docstring).
-
-    Attributes:
-        t_s: (N) sample times [s], strictly increasing, starting anywhere.
-        q, qd: (N, 7) planar coordinates and speeds.
-        tau_nm: (N, 4) lumped joint torques [N m].
-        grf_n: (N, 4) ground forces [N].
-        phase: (N) phase numbers 1..4, non-decreasing.
-        points_m: (N, 6, 2) key points.
-        obstacles_m: (K, 4) bar rectangles (xmin, xmax, zmin, zmax).
-        source: where it was read from.
-    """
-
-    t_s: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    tau_nm: np.ndarray
-    grf_n: np.ndarray
-    phase: np.ndarray
-    points_m: np.ndarray
-    obstacles_m: np.ndarray
-    source: str = ""
-
-    @property
-    def duration_s(self) -> float:
-        return float(self.t_s[-1] - self.t_s[0])
-
-    def phase_start_s(self, phase: int) -> float:
-        """Time since the start of the trajectory at which ``phase`` begins [s].
-
-        A phase boundary lies between the last sample of one phase and the first of the
-        next; the first sample of the phase is taken as its start.
-        """
-        idx = np.flatnonzero(self.phase == phase)
-        if idx.size == 0:
-            raise ParameterError(f"{self.source}: trajectory has no phase {phase} ({PHASE_NAMES[phase]})")
-        return float(self.t_s[idx[0]] - self.t_s[0])
-
-    def phase_durations_s(self) -> dict[str, float]:
-        """Duration of each phase [s], from phase start to the next phase's start."""
-        starts = [self.phase_start_s(p) for p in (1, 2, 3, 4)] + [self.duration_s]
-        return {PHASE_NAMES[p]: starts[p] - starts[p - 1] for p in (1, 2, 3, 4)}
-
-    def resample(self, dt_s: float) -> "ResampledReference":
-        """Linear interpolation of q, qd, tau and the contact forces on a uniform grid of step ``dt_s`` [s]."""
-        if not (np.isfinite(dt_s) and dt_s > 0):
-            raise ParameterError(f"resampling step must be a positive time in s, got {dt_s!r}")
-        t = self.t_s - self.t_s[0]
-        n = int(np.floor(t[-1] / dt_s + 1e-9)) + 1
-        grid = np.arange(n) * dt_s
-        interp = lambda a: np.stack([np.interp(grid, t, a[:, j]) for j in range(a.shape[1])], axis=1)
-        # the phase of a grid point is the phase of the interval it lies in
-        k = np.clip(np.searchsorted(t, grid, side="right") - 1, 0, len(t) - 1)
-        return ResampledReference(
-            dt_s=float(dt_s),
-            t_s=grid,
-            q=interp(self.q),
-            qd=interp(self.qd),
-            tau_nm=interp(self.tau_nm),
-            grf_n=interp(self.grf_n),
-            phase=self.phase[k].astype(int),
-            landing_start_s=self.phase_start_s(4),
-            flight_start_s=self.phase_start_s(3),
-        )
-
-
-@dataclass(frozen=True)
-class ResampledReference:
-    """The reference on a uniform grid (paper: 1 kHz). Times are from the trajectory's start."""
-
-    dt_s: float
-    t_s: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    tau_nm: np.ndarray
-    grf_n: np.ndarray
-    phase: np.ndarray
-    landing_start_s: float
-    flight_start_s: float
-
-    @property
-    def duration_s(self) -> float:
-        return float(self.t_s[-1])
-
-    def index(self, t_s: float) -> int:
-        """Grid index at time ``t_s`` since the start (clamped to the grid)."""
-        return min(max(int(round(t_s / self.dt_s)), 0), len(self.t_s) - 1)
-
-
 def trajectory_path(path: str | Path) -> Path:
     """The trajectory file of a directory (or the file itself)."""
     p = Path(path)
     return p / TRAJECTORY_FILE if p.is_dir() else p
 
 
-def load_reference(path: str | Path, params: RobotParams) -> JumpReference:
+def load_reference(path: str | Path, params: RobotParams) -> Trajectory:
     """Read and validate a trajectory directory (or ``trajectory.npz`` file).
 
     Raises:
@@ -167,8 +66,9 @@ def load_reference(path: str | Path, params: RobotParams) -> JumpReference:
     return validate_arrays(arrays, params, source=str(f))
 
 
-def validate_arrays(arrays: dict, params: RobotParams, source: str = "<arrays>") -> JumpReference:
-    """Check a dict of trajectory arrays and build a :class:`JumpReference`."""
+def validate_arrays(arrays: dict, params: RobotParams, source: str = "<arrays>") -> Trajectory:
+    """Check a dict of trajectory arrays and build a :class:`Trajectory` (float arrays, integer
+    phases, ``source`` set)."""
     missing = [k for k in _SHAPES if k not in arrays]
     if missing:
         raise ParameterError(f"{source}: missing array(s) {', '.join(missing)}; a trajectory needs "
@@ -223,9 +123,9 @@ def validate_arrays(arrays: dict, params: RobotParams, source: str = "<arrays>")
                              f"xmin < xmax and zmin < zmax, got {obs.tolist()}")
     _check_torques(out["tau"], out["qd"], params, source)
     _check_joint_ranges(out["q"], params, source)
-    return JumpReference(
-        t_s=out["t"], q=out["q"], qd=out["qd"], tau_nm=out["tau"], grf_n=out["grf"], phase=phase,
-        points_m=out["points"], obstacles_m=obs, source=source,
+    return Trajectory(
+        t=out["t"], q=out["q"], qd=out["qd"], tau=out["tau"], grf=out["grf"], phase=phase,
+        points=out["points"], obstacles=obs, source=source,
     )
 
 

@@ -26,8 +26,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from jumpnav.control.jump_gains import JumpGains
-from jumpnav.control.jump_reference import JumpReference
 from jumpnav.errors import ParameterError
+from jumpnav.jump.trajectory import Trajectory
 from jumpnav.robot.params import RobotParams
 from jumpnav.robot.planar import PlanarModel
 
@@ -81,13 +81,13 @@ class TouchdownShift:
     trunk in dt from its vertical speed at the planned touchdown, with gravity.
     """
 
-    def __init__(self, params: RobotParams, reference: JumpReference):
+    def __init__(self, params: RobotParams, reference: Trajectory):
         model = PlanarModel(params)
         r = reference.resample(0.001)
         k = int(np.flatnonzero(r.phase == 4)[0])
-        self._t_td = float(r.t_s[k])
+        self._t_td = float(r.t[k])
         k0 = int(np.flatnonzero(r.phase == 3)[0])
-        self._t = r.t_s[k0:k + 1] - self._t_td
+        self._t = r.t[k0:k + 1] - self._t_td
         feet = np.array([np.asarray(model.feet(r.q[j])).reshape(2, 2) for j in range(k0, k + 1)])
         self._h = feet[:, 1, :].min(axis=1) - params.leg.foot_radius_m  # rows x, z; columns front, back
         self._h -= self._h[-1]  # 0 at the planned touchdown (the feet touch the floor there)
@@ -117,7 +117,7 @@ def sample_perturbation(rng: np.random.Generator, ranges: PerturbationRanges, sh
     return pert, dt_td
 
 
-def run_robustness(params: RobotParams, reference: JumpReference, trials: int = 100, seed: int = 0,
+def run_robustness(params: RobotParams, reference: Trajectory, trials: int = 100, seed: int = 0,
                    gains: JumpGains | None = None, ranges: PerturbationRanges | None = None,
                    config: JumpSimConfig | None = None, progress=None) -> RobustnessReport:
     """Simulate ``trials`` perturbed jumps; ``progress(i, result)`` is called after each."""

@@ -24,8 +24,8 @@ import numpy as np
 from jumpnav.control.joint_pd import STAND_KD, STAND_KP, joint_pd
 from jumpnav.control.jump_controller import JumpController
 from jumpnav.control.jump_gains import JumpGains
-from jumpnav.control.jump_reference import JumpReference
 from jumpnav.errors import ParameterError
+from jumpnav.jump.trajectory import Trajectory
 from jumpnav.robot.mjcf import FRICTION_CONE, FRICTION_CONES, home_qpos
 from jumpnav.robot.params import RobotParams
 from jumpnav.rotations import roll_pitch_from_quats
@@ -238,7 +238,7 @@ def _min_bar_clearance(model, qpos_log: np.ndarray, robot_geoms, bars, near_x, e
     return float(best)
 
 
-def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGains | None = None,
+def simulate_jump(params: RobotParams, reference: Trajectory, gains: JumpGains | None = None,
                   perturbation: JumpPerturbation | None = None, config: JumpSimConfig | None = None,
                   recorder=None, scene: WindowScene | None = None) -> tuple[JumpSimResult, JumpLog, WindowScene]:
     """Run one jump in MuJoCo and measure it.
@@ -264,7 +264,7 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
     cfg = config or JumpSimConfig()
     x0 = float(reference.q[0, 0])
     if scene is None:
-        scene = build_window_scene(params, reference.obstacles_m, window_width_m=cfg.window_width_m,
+        scene = build_window_scene(params, reference.obstacles, window_width_m=cfg.window_width_m,
                                    ground_dz_m=pert.ground_dz_m, friction_cone=cfg.friction_cone)
     elif pert.ground_dz_m != 0.0:
         raise ParameterError("a ground step (ground_dz_m) needs the default scene")
@@ -284,7 +284,7 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
                       latency_steps=int(round(pert.latency_s / model.opt.timestep)))
     robot_geoms = [int(g) for g in idx.robot_geoms]
     bars = [int(b) for b in scene.bar_geoms]
-    near_x = (float(reference.obstacles_m[:, 0].min()) - 0.45, float(reference.obstacles_m[:, 1].max()) + 0.45)
+    near_x = (float(reference.obstacles[:, 0].min()) - 0.45, float(reference.obstacles[:, 1].max()) + 0.45)
 
     n_stand = int(round(cfg.stand_s / CONTROL_DT_S))
     n_ctrl = int(round((ctrl.timeline_duration_s + cfg.after_s) / CONTROL_DT_S)) + 1
@@ -346,7 +346,7 @@ def simulate_jump(params: RobotParams, reference: JumpReference, gains: JumpGain
 
 def _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_down, window_contacts,
               body_ground, min_clear, wall, cpu, pert, touched) -> JumpSimResult:
-    r = ctrl.ref
+    r = ctrl.ref  # the reference on the control grid
     t_rel = log.t_s - log.ref_t_s  # time from the trajectory's first sample
     in_jump = (log.stage >= 1) & (log.stage <= 4)
     # measured lift-off: the start of the first stretch of at least AIRBORNE_MIN_S with no
@@ -366,7 +366,7 @@ def _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_do
             down = np.flatnonzero(foot_down[a:]) + a
             if down.size:
                 touchdown = float(t_rel[down[0]])
-    planned_td = r.landing_start_s
+    planned_td = reference.phase_start_s(4)
     t_td = touchdown if touchdown is not None else planned_td
     after_td = t_rel >= t_td
     max_roll = float(np.max(np.abs(log.roll_pitch_deg[after_td, 0]))) if after_td.any() else 0.0
@@ -389,7 +389,7 @@ def _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_do
     # joint errors while the joints have desired values (not under the balance landing)
     err = np.abs(log.q_des - log.q)[in_jump & np.all(np.isfinite(log.q_des), axis=1)]
     max_err = {n: float(err[:, i].max()) if err.size else 0.0 for i, n in enumerate(names)}
-    k_ref = np.clip(np.round(t_rel[in_jump] / r.dt_s).astype(int), 0, len(r.t_s) - 1)
+    k_ref = np.clip(np.round(t_rel[in_jump] / r.dt_s).astype(int), 0, len(r.t) - 1)
     base_err = np.abs(log.base[in_jump] - r.q[k_ref][:, :3]) if k_ref.size else np.zeros((1, 3))
     max_base = {"x_m": float(base_err[:, 0].max()), "z_m": float(base_err[:, 1].max()),
                 "pitch_rad": float(base_err[:, 2].max())}
@@ -418,7 +418,7 @@ def _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_do
         torque_saturation_fraction=sat,
         liftoff_s=liftoff,
         touchdown_s=touchdown,
-        planned_liftoff_s=float(r.flight_start_s),
+        planned_liftoff_s=float(reference.phase_start_s(3)),
         planned_touchdown_s=float(planned_td),
         landing_switch_s=None if ctrl.touchdown_s is None else float(ctrl.touchdown_s - ctrl.jump_start_s),
         runout_speed_m_s=ctrl.runout_speed_m_s,
