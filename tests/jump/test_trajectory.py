@@ -40,13 +40,15 @@ def test_dat_round_trip_equals_npz_at_1ms(paper_jump, tmp_path):
 
 def test_feet_on_the_floor_at_start_in_mit_convention(paper_jump, paper_params, tmp_path):
     """Foot height from the first .dat sample with Cheetah-Software's leg formula (hip frame):
-    foot z = -(l_hip cos q_hip + l_knee cos(q_hip + q_knee)), rotated by the pitch."""
+    foot x = l_hip sin q_hip + l_knee sin(q_hip + q_knee), foot z = -(l_hip cos q_hip +
+    l_knee cos(q_hip + q_knee)), rotated by the pitch, with l_knee to the foot ball's centre
+    (one ball radius above the floor)."""
     row = read_dat(write_dat(paper_jump.trajectory, tmp_path / "jump.dat"))[0].astype(float)
     x, z, pitch = row[0:3]
-    l1, l2 = paper_params.leg.hip.length_m, paper_params.leg.knee.length_m
+    l1, l2 = paper_params.leg.hip.length_m, paper_params.leg.foot_centre_m
     hip_x = paper_params.leg.abad_location_m[0]
     for sign, (qh, qk) in ((1.0, row[3:5]), (-1.0, row[5:7])):
-        fx = -(l1 * math.sin(qh) + l2 * math.sin(qh + qk)) + sign * hip_x
+        fx = l1 * math.sin(qh) + l2 * math.sin(qh + qk) + sign * hip_x
         fz = -(l1 * math.cos(qh) + l2 * math.cos(qh + qk))
         world_z = z - math.sin(pitch) * fx + math.cos(pitch) * fz
         assert world_z - paper_params.leg.foot_radius_m == pytest.approx(0.0, abs=1e-5)
