@@ -48,7 +48,7 @@ def test_eq18_each_leg_half_the_lumped_torque(params, ref):
     g = JumpGains(pd_delay_s=0.0)
     c = JumpController(params, ref, g)
     q_stand = planar_to_legs(ref.q[:1, 3:])[0]
-    c.start(10.0, q_stand=q_stand)
+    c.reset(None, 10.0, q_stand=q_stand)
     t = 10.0 + c.jump_start_s + 0.2  # phase 1 or 2
     q_des, qd_des, ff, kp, kd = c.desired(t)
     k = int(round(0.2 / 0.001))
@@ -66,7 +66,7 @@ def test_landing_gains_interpolated_and_ff_scaled(params, ref):
     g = JumpGains(landing_start=PhaseGains(10, 1, 12, 1), landing_end=PhaseGains(30, 3, 36, 3), landing_ff_scale=0.4, pd_delay_s=0.0,
                   landing_mode="plan")
     c = JumpController(params, ref, g)
-    c.start(0.0, q_stand=planar_to_legs(ref.q[:1, 3:])[0])
+    c.reset(None, 0.0, q_stand=planar_to_legs(ref.q[:1, 3:])[0])
     r = c.ref
     t_land, t_end = ref.phase_start_s(4), r.duration_s
     hip = NAMES.index("RR_hip")
@@ -86,7 +86,7 @@ def test_absorb_landing_moves_to_the_stand_pose(params, ref):
                   landing_mode="absorb", landing_s=0.3, pd_delay_s=0.0)
     c = JumpController(params, ref, g)
     stand = planar_to_legs(np.array([[-0.7, 1.4, -0.7, 1.4]]))[0]
-    c.start(0.0, q_stand=stand)
+    c.reset(None, 0.0, q_stand=stand)
     r = c.ref
     k = int(np.flatnonzero(r.phase == 4)[0])  # the first 1 ms sample of the landing phase
     t_td = c.jump_start_s + k * r.dt_s
@@ -103,7 +103,7 @@ def test_absorb_landing_moves_to_the_stand_pose(params, ref):
 def test_crouch_starts_at_stand_pose_and_ends_at_first_pose(params, ref):
     c = JumpController(params, ref, JumpGains(crouch_s=0.4, settle_s=0.1, pd_delay_s=0.0))
     stand = planar_to_legs(np.array([[-0.7, 1.4, -0.7, 1.4]]))[0]
-    c.start(1.0, q_stand=stand)
+    c.reset(None, 1.0, q_stand=stand)
     q_a, *_ = c.desired(1.0)
     np.testing.assert_allclose(q_a, stand)
     q_b, qd_b, *_ = c.desired(1.0 + c.jump_start_s)
@@ -122,10 +122,10 @@ def test_crouch_starts_at_stand_pose_and_ends_at_first_pose(params, ref):
 
 def test_bad_inputs(params, ref):
     c = JumpController(params, ref)
-    with pytest.raises(ParameterError, match="start"):
+    with pytest.raises(ParameterError, match="reset"):
         c.compute_from_state(np.zeros(12), np.zeros(12), 0.0)
     with pytest.raises(ParameterError, match="12 finite"):
-        c.start(0.0, q_stand=np.zeros(11))
+        c.reset(None, 0.0, q_stand=np.zeros(11))
     with pytest.raises(ParameterError, match="gain kp_hip"):
         PhaseGains(-1.0, 1.0, 1.0, 1.0)
     with pytest.raises(ParameterError, match="landing_ff_scale"):
@@ -142,7 +142,7 @@ def test_friction_compensation_follows_the_desired_speed(params):
     off = JumpController(params, ref, JumpGains(friction_compensation=False))
     stand = planar_to_legs(ref.q[:1, 3:])[0]
     for c in (on, off):
-        c.start(0.0, q_stand=stand)
+        c.reset(None, 0.0, q_stand=stand)
     knee = NAMES.index("FR_knee")
     for t_rel, sign in ((0.05, -1.0), (0.55, 1.0)):  # phases 1 and 3 (the landing is replaced)
         t = on.jump_start_s + t_rel
@@ -188,7 +188,7 @@ def test_height_feedback_is_minus_jacobian_transpose_of_the_rear_foot_force(para
 def test_height_feedback_only_in_the_rear_feet_phase(params, ref):
     g = JumpGains(pitch_kp=0.0, pitch_kd=0.0, height_kp=100.0, height_kd=10.0)
     c = JumpController(params, ref, g)
-    c.start(0.0, q_stand=planar_to_legs(ref.q[:1, 3:])[0])
+    c.reset(None, 0.0, q_stand=planar_to_legs(ref.q[:1, 3:])[0])
     r = c.ref
     q = planar_to_legs(ref.q[:1, 3:])[0]
     for phase, active in ((1, False), (2, True), (3, False)):
@@ -259,7 +259,7 @@ def test_pd_reference_is_pd_delay_behind_the_feed_forward(params, ref):
     c3 = JumpController(params, ref, JumpGains(pd_delay_s=0.003))
     assert (c0.pd_delay_steps, c3.pd_delay_steps) == (0, 3)
     for c in (c0, c3):
-        c.start(0.0, q_stand=q_stand)
+        c.reset(None, 0.0, q_stand=q_stand)
     t = c0.jump_start_s + 0.5  # in the push-off, the reference moving fast
     q_a, qd_a, ff_a, kp, kd = c0.desired(t)
     q_b, qd_b, ff_b, _, _ = c3.desired(t)

@@ -396,7 +396,7 @@ class Navigator:
                        f"{d.waypoint_xy[1]:.3f}); largest joint offset from the standing pose "
                        f"{dq.max():.3f} rad")
         st.jump_t0 = t + PRE_JUMP_PD_S
-        st.jc.start(st.jump_t0, q_stand=self.q_stand)
+        st.jc.reset(None, st.jump_t0, q_stand=self.q_stand)
         st.jc.bind(self.model)
         st.jump_records.append(JumpRecord(ref_t_s=st.jump_t0 + st.jc.jump_start_s))
         st.jumps += 1

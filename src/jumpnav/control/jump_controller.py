@@ -25,7 +25,7 @@ as arrays on the 1 kHz grid, so :meth:`JumpController.compute` is an index and o
 Usage inside any MuJoCo loop (the robot standing at the take-off point, yaw aligned)::
 
     ctrl = JumpController(params, reference, JumpGains())
-    ctrl.start(data.time, data)                      # reads the current joint angles
+    ctrl.reset(data, data.time)                      # reads the current joint angles
     while not ctrl.done:
         tau = limiter.clamp(ctrl.compute(data, data.time), qd)   # 12 torques, FL abad .. RR knee
         ...
@@ -237,17 +237,19 @@ class JumpController:
             self._walk = WalkingController(self.params, model, settings=settings, naming=self.naming)
             self._walk_model = model
 
-    def start(self, t0_s: float, data: mujoco.MjData | None = None, q_stand: np.ndarray | None = None) -> None:
+    def reset(self, data: mujoco.MjData | None, t0_s: float, q_stand: np.ndarray | None = None) -> None:
         """Begin the crouch at time ``t0_s`` from the pose the robot is in.
 
-        The standing pose is read from ``data`` (its joints resolved by name) or given as
-        12 joint angles ``q_stand``. The stand after landing returns to it.
+        The standing pose is read from ``data`` (its joints resolved by name) unless given as
+        12 joint angles ``q_stand`` (then ``data`` may be None). The stand after landing
+        returns to it.
         """
         if data is not None:
             self.bind(data.model)
-            q_stand = data.qpos[self._qpos_adr].copy()
+            if q_stand is None:
+                q_stand = data.qpos[self._qpos_adr].copy()
         if q_stand is None:
-            raise ParameterError("start() needs the MuJoCo data or the 12 standing joint angles q_stand")
+            raise ParameterError("reset() needs the MuJoCo data or the 12 standing joint angles q_stand")
         q_stand = np.asarray(q_stand, float)
         if q_stand.shape != (12,) or not np.all(np.isfinite(q_stand)):
             raise ParameterError(f"q_stand must be 12 finite joint angles, got shape {q_stand.shape}")
@@ -352,7 +354,7 @@ class JumpController:
     # ---- running -------------------------------------------------------------------
     def _index(self, t_s: float) -> int:
         if self._t0 is None:
-            raise ParameterError("JumpController.start() must be called before compute()")
+            raise ParameterError("JumpController.reset() must be called before compute()")
         k = int(round((t_s - self._t0) / self.dt_s))
         return min(max(k, 0), len(self._stage) - 1)
 
@@ -579,6 +581,11 @@ class JumpController:
             v.flags.writeable = False
             views.append(v)
         return JumpTimeline(*views, pd_delay_steps=self.pd_delay_steps)
+
+    @property
+    def status(self) -> str:
+        """What the controller is doing (:attr:`phase`)."""
+        return self.phase
 
     @property
     def phase(self) -> str:

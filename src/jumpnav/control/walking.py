@@ -210,6 +210,11 @@ class WalkingController:
 
     # ---- public API -------------------------------------------------------------------
     @property
+    def status(self) -> str:
+        """What the controller is doing (:attr:`mode`)."""
+        return self.mode
+
+    @property
     def mode(self) -> str:
         """"standup", "stand" or "walk" (the mode in effect, which can lag a request)."""
         return self._mode

@@ -311,7 +311,7 @@ def simulate_jump(params: RobotParams, reference: Trajectory, gains: JumpGains |
             tau_cmd = joint_pd(obs.qpos[qa], obs.qvel[da], q_home, 0.0, STAND_KP, STAND_KD)
         else:
             if i == 0:
-                ctrl.start(t, q_stand=q_home)
+                ctrl.reset(data, t, q_stand=q_home)
             tau_cmd = ctrl.compute(obs, t)
         tau = stepper.tick(tau_cmd)
         if i >= 0:
