@@ -282,8 +282,7 @@ class Navigator:
         a window sill is on the map, plan again through its shadowed far side."""
         st.maps = self.mapper.maps()
         st.classes, occ, jump_cells = self._occupancy(st.maps)
-        res = self.gp.cfg.resolution_m
-        origin_pad = (st.maps.origin_m[0] - res, st.maps.origin_m[1] - res)
+        origin_pad = st.maps.grid.padded(1).origin_m  # _occupancy pads the maps by one cell
         gpath = self.gp.plan(occ, jump_cells, origin_pad, pose[:2], self.goal)
         if not gpath.found and jump_cells.any():
             gpath = self.gp.plan(relaxed_through_sills(occ, jump_cells, self.banned), jump_cells, origin_pad,
