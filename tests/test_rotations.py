@@ -40,6 +40,9 @@ def test_quaternion_angles_match_scipy(angles):
 def test_wrap_angle_scalar_and_array():
     assert wrap_angle(math.pi) == pytest.approx(-math.pi)
     assert wrap_angle(3 * math.pi / 2) == pytest.approx(-math.pi / 2)
-    assert isinstance(wrap_angle(7.0), float)
+    # a float for a float (the value 7 - 2 pi), an array for an array
+    w = wrap_angle(7.0)
+    assert type(w) is float and w == pytest.approx(7.0 - 2 * math.pi, abs=1e-15)
+    assert type(wrap_angle(np.array([7.0]))) is np.ndarray
     np.testing.assert_allclose(wrap_angle(np.array([0.0, 2 * math.pi + 0.1, -math.pi - 0.1])),
                                [0.0, 0.1, math.pi - 0.1], atol=1e-12)

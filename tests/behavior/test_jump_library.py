@@ -68,7 +68,10 @@ def test_too_high_is_none_and_failure_rules_out_harder(tmp_path):
     assert lib.select(0.25, 0.05, 0.55) is None      # harder than a failure: not even tried
     assert len(f.calls) == n
     assert not lib.entries[0].verified and "optimization failed" in lib.entries[0].reason
-    assert lib.select(0.10, 0.05, 0.60) is not None  # an easier one is still tried
+    # an easier one is still tried: optimized, verified, used
+    easier = lib.select(0.10, 0.05, 0.60)
+    assert easier.verified and easier.sill_m == pytest.approx(0.10)
+    assert [c[0] for c in f.calls[n:]] == ["opt", "verify"]
 
 
 def test_verification_failure_is_not_used(tmp_path):
@@ -99,7 +102,8 @@ def test_verification_failure_tries_higher_sills_then_gives_up(tmp_path):
     assert e is not None and e.sill_m == pytest.approx(0.15)   # 0.13 failed in MuJoCo, 0.15 passed
     assert [c[0] for c in f.calls] == ["opt", "verify", "opt", "verify"]
     # a failed verification rules out only that request, not harder ones
-    assert lib.ruled_out(JumpRequest(0.13, 0.60, 0.05, 2.25)) is not None
+    failed = lib.ruled_out(JumpRequest(0.13, 0.60, 0.05, 2.25))
+    assert failed.sill_m == pytest.approx(0.13) and not failed.verified and "verification failed" in failed.reason
     assert lib.ruled_out(JumpRequest(0.14, 0.60, 0.05, 2.25)) is None
 
 

@@ -49,8 +49,9 @@ def test_same_obstacle_tolerances():
 
 
 def test_an_obstacle_counts_only_after_it_settled():
-    since, seen, ok = settle_obstacle(0.0, None, obstacle(), 1.0, SETTLE_S)
-    assert (since, ok) == (1.0, False) and seen is not None
+    first = obstacle()
+    since, seen, ok = settle_obstacle(0.0, None, first, 1.0, SETTLE_S)
+    assert (since, ok) == (1.0, False) and seen is first  # a new obstacle: its measurement is kept
     since, seen, ok = settle_obstacle(since, seen, obstacle(sill=0.135), 1.95, SETTLE_S)
     assert (since, ok) == (1.0, False) and seen.sill_m == 0.135  # re-measured: the newest is kept
     since, seen, ok = settle_obstacle(since, seen, obstacle(sill=0.135), 2.0, SETTLE_S)

@@ -145,8 +145,12 @@ def test_bad_commands(params):
         ctrl.compute(data, 0.0, (0.5, 0.0, 0.0))
     ctrl.set_mode("walk")
     with pytest.warns(CommandClippedWarning, match="vx 9 clipped"):
-        tau = ctrl.compute(data, 0.001, VelocityCommand(9.0, 0.0, 0.0))
-    assert tau.shape == (12,) and np.all(np.isfinite(tau))
+        fast = VelocityCommand(9.0, 0.0, 0.0)
+        tau = ctrl.compute(data, 0.001, fast)
+    assert np.all(np.isfinite(tau))
+    # clipped to the limit, not below it (the torques of the first tick do not yet show the command)
+    assert ctrl.s.limits.clip(fast)[0] == VelocityCommand(ctrl.s.limits.vx_forward_m_s, 0.0, 0.0) == \
+        VelocityCommand(2.0, 0.0, 0.0)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        ctrl.compute(data, 0.002, VelocityCommand(0.3, 0.0, 0.0))  # within limits: no warning
+        ctrl.compute(data, 0.1, VelocityCommand(0.3, 0.0, 0.0))  # within limits: no warning

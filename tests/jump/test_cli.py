@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from jumpnav.cli.main import main
+from jumpnav.jump.window import Window
 
 
 @pytest.mark.parametrize("argv", [
@@ -55,7 +56,9 @@ def test_optimize_writes_every_file(tmp_path, capsys):
     assert names == {"trajectory.npz", "jump.dat", "jump.csv", "summary.json", "joints.png"}
     assert json.loads((out / "summary.json").read_text()) == s
     with np.load(out / "trajectory.npz") as f:
-        assert f["obstacles"].shape == (2, 4)
+        # the bars asked for: 0.05 m deep at the default 0.45 m, sill 0.13 m, head bar from 0.60 m up
+        upper = Window(0.13, 0.60, depth_m=0.05).rectangles()[1]
+        np.testing.assert_allclose(f["obstacles"], [[0.45, 0.50, 0.0, 0.13], [0.45, 0.50, 0.60, upper.zmax]], atol=1e-12)
         assert f["t"][-1] == pytest.approx(sum(s["phase_durations_s"]), abs=1e-3)
 
 

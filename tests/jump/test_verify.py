@@ -1,6 +1,7 @@
 """The independent check catches what it must."""
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -32,9 +33,14 @@ def test_hand_built_colliding_trajectory_is_caught(paper_params):
     far = dataclasses.replace(traj, obstacles=np.array([[1.0, 1.05, 0.0, 0.4]]))
     rep2 = verify_jump(paper_params, JumpOptions(), far)
     assert not rep2.collides
-    reach = max(p[:, 0].max() for p in points) + JumpOptions().link_radius_m
-    assert rep2.min_clearance_m == np.float64(rep2.min_clearance_m)
-    assert abs(rep2.min_clearance_m - (1.0 - max(reach, 0.19))) < 0.03
+    # the bar spans z 0..0.4 m, the robot's whole height at its front: the clearance is the
+    # horizontal gap from the bar's near face (x = 1 m) to the robot's front, the farther of the
+    # trunk's front face and a key point plus the link radius (the legs are capsules about them,
+    # which shapely's buffer draws as polygons, 16 segments a quarter circle: up to
+    # r (1 - cos(pi / 64)) short of the circle)
+    r = JumpOptions().link_radius_m
+    front = max(max(p[:, 0].max() for p in points) + r, paper_params.body.size_m[0] / 2)
+    assert 0.0 <= rep2.min_clearance_m - (1.0 - front) <= r * (1 - math.cos(math.pi / 64))
 
 
 def test_solved_jump_with_a_raised_sill_collides(paper_jump, paper_params):

@@ -17,7 +17,8 @@ def test_rectangles_of_a_window():
     inside = np.array([0.47, 0.05])
     outside = np.array([0.47, 0.2])
     assert np.all(A @ inside <= b) and not np.all(A @ outside <= b)
-    assert w.obstacles_array().shape == (2, 4)
+    np.testing.assert_array_equal(w.obstacles_array(), [[0.45, 0.5, 0.0, 0.13], [0.45, 0.5, 0.60, upper.zmax]])
+    assert Window(0.0, math.inf).obstacles_array().shape == (0, 4)  # no bar, no row
 
 
 def test_missing_bars_become_far_slots():

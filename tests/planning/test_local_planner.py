@@ -47,12 +47,12 @@ def test_reaches_a_reachable_waypoint_within_limits(wp, yaw):
         tol = 1e-9
 
 
-def test_far_waypoint_runs_at_the_forward_limit_and_median_solve_fast():
+def test_far_waypoint_runs_at_the_forward_limit():
+    """(The solve time is a benchmark figure: benchmarks/planning.py, median against its 1 ms target.)"""
     cfg = LocalPlannerConfig()
     lp = LocalPlanner(cfg)
     pose, plans = rollout(lp, np.zeros(3), np.array([20.0, 0.0]), 0.0, steps=80)
     assert plans[-1].vx_mps == pytest.approx(cfg.vx_forward_max_mps, abs=0.01)
-    assert np.median([p.solve_time_s for p in plans]) < 0.005  # 1 ms target measured in benchmarks
 
 
 def test_plan_shape_and_collocation():

@@ -109,13 +109,18 @@ def test_energy_conserved_in_free_flight(pair):
     assert np.ptp(kin) > 0.1
 
 
-def test_symbolic_use():
+def test_symbolic_use_gives_the_numeric_mass_matrix():
+    """The NLP calls the model on CasADi symbols: the expression it gets evaluates to the numeric
+    mass matrix (which test_mass_matrix_and_bias_match_mujoco checks against MuJoCo)."""
     import casadi as ca
 
     model = PlanarModel(load_params())
     q = ca.MX.sym("q", NQ)
     expr = model.D(q)
-    assert isinstance(expr, ca.MX) and expr.shape == (NQ, NQ)
+    assert isinstance(expr, ca.MX)
+    D_of = ca.Function("D_of", [q], [expr])
+    for qv in random_states(np.random.default_rng(4), 5)[0]:
+        np.testing.assert_allclose(np.asarray(D_of(qv)), np.asarray(model.D(qv)), rtol=1e-12, atol=1e-12)
 
 
 def test_standing_pose_is_on_the_floor_and_statically_held():

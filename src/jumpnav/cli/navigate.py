@@ -44,13 +44,19 @@ JUMP_CODE = ("robot/*.py", "robot/data/*.toml", "jump/*.py", "control/*.py", "si
 def jump_cache_dir(params, explicit: Path | None) -> Path:
     """The cache folder for this robot (parameters and payload) and this jump code: a fingerprint
     keeps jumps of different robots, and of different optimizer / controller / verifier versions,
-    apart (a jump verified, or failed, with other code says nothing about this one)."""
+    apart (a jump verified, or failed, with other code says nothing about this one).
+
+    The fingerprint is made of the parameters' compared fields (not ``RobotParams.source``,
+    the file's path) and the jump code's paths inside the package and bytes, so the same robot
+    and code reuse the cache wherever the project is checked out."""
+    from dataclasses import fields
+
     root = explicit or Path(os.environ.get("JUMPNAV_CACHE", Path.home() / ".cache" / "jumpnav" / "jumps"))
-    h = hashlib.sha1(repr(params).encode())
+    h = hashlib.sha1(repr([(f.name, getattr(params, f.name)) for f in fields(params) if f.compare]).encode())
     pkg = Path(__file__).resolve().parents[1]
     for pattern in JUMP_CODE:
         for f in sorted(pkg.glob(pattern)):
-            h.update(f.name.encode())
+            h.update(f.relative_to(pkg).as_posix().encode())
             h.update(f.read_bytes())
     return Path(root) / h.hexdigest()[:12]
 
