@@ -126,7 +126,7 @@ def test_bad_inputs(params, ref):
         c.compute_from_state(np.zeros(12), np.zeros(12), 0.0)
     with pytest.raises(ParameterError, match="12 finite"):
         c.reset(None, 0.0, q_stand=np.zeros(11))
-    with pytest.raises(ParameterError, match="gain kp_hip"):
+    with pytest.raises(ParameterError, match="PhaseGains.kp_hip"):
         PhaseGains(-1.0, 1.0, 1.0, 1.0)
     with pytest.raises(ParameterError, match="landing_ff_scale"):
         JumpGains(landing_ff_scale=float("nan"))

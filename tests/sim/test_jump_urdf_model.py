@@ -61,7 +61,8 @@ def test_paper_jump_clears_on_the_independent_urdf_model(plan):
     res, log, scene = simulate_jump(params, ref, scene=_urdf_scene(params, ref))
     assert res.window_contacts == 0, res.contacts_first_s
     assert res.cleared and res.landed_upright and res.success, (res.failures, res.contacts_first_s)
-    assert res.liftoff_s is not None and res.touchdown_s is not None
+    assert res.liftoff_s == pytest.approx(res.planned_liftoff_s, abs=0.05)
+    assert res.touchdown_s == pytest.approx(res.planned_touchdown_s, abs=0.05)
 
 
 def test_mirrored_plan_is_refused_and_fails_on_the_urdf_model(plan, tmp_path):

@@ -23,6 +23,7 @@ from enum import StrEnum
 from jumpnav.control.joint_pd import STAND_KD, STAND_KP
 from jumpnav.control.mpc import MpcWeights
 from jumpnav.errors import ParameterError
+from jumpnav.validation import require_nonnegative
 
 
 @dataclass(frozen=True)
@@ -40,10 +41,7 @@ class PhaseGains:
     kd_knee: float
 
     def __post_init__(self):
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                raise ParameterError(f"gain {f.name} must be a finite number >= 0, got {v!r}")
+        require_nonnegative(self)
 
     def blend(self, other: "PhaseGains", s: float) -> "PhaseGains":
         """Linear blend, s = 0 gives self, s = 1 gives other."""

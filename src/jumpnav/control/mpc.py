@@ -19,7 +19,7 @@ Cost: sum_k (x_k - x_ref_k)^T Q (x_k - x_ref_k) + r_force |u_k|^2 (named weights
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 import numpy as np
 import osqp
@@ -28,6 +28,7 @@ import scipy.sparse as sp
 from jumpnav.control.srb_model import NU, NX, SrbDynamics, rz
 from jumpnav.errors import ParameterError, SolveError
 from jumpnav.robot.params import GRAVITY_M_S2
+from jumpnav.validation import require_nonnegative
 
 BLOCKS = ("dynamics", "friction", "normal_force")
 
@@ -51,10 +52,7 @@ class MpcWeights:
     r_force: float = 2e-5
 
     def __post_init__(self):
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if not (np.isfinite(v) and v >= 0):
-                raise ParameterError(f"MpcWeights.{f.name} must be a finite weight >= 0, got {v!r}")
+        require_nonnegative(self)
         if self.r_force <= 0:
             raise ParameterError(f"MpcWeights.r_force must be > 0 (keeps the QP strictly convex), got {self.r_force!r}")
 

@@ -8,6 +8,7 @@ from enum import StrEnum
 from typing import Any, Mapping
 
 from jumpnav.errors import ParameterError
+from jumpnav.validation import require_nonnegative
 
 
 @dataclass(frozen=True)
@@ -50,10 +51,7 @@ class CostWeights:
     regularization: float = 0.0
 
     def __post_init__(self):
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                raise ParameterError(f"cost weight {f.name} must be a finite number >= 0, got {v!r}")
+        require_nonnegative(self)
 
 
 class Geometry(StrEnum):

@@ -23,6 +23,7 @@ import numpy as np
 
 from jumpnav.errors import ModelError, ParameterError
 from jumpnav.rotations import rotation_rpy, rpy_from_rotation
+from jumpnav.validation import require_nonnegative
 
 
 @dataclass(frozen=True)
@@ -50,10 +51,7 @@ class TrackingCameraParams:
     rate_hz: float = 200.0
 
     def __post_init__(self):
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                raise ParameterError(f"tracking camera: {f.name} must be a finite number >= 0, got {v!r}")
+        require_nonnegative(self)
         if self.rate_hz <= 0:
             raise ParameterError(f"tracking camera: rate_hz must be > 0, got {self.rate_hz!r}")
 
