@@ -13,6 +13,7 @@ feasible for the guessed path wherever it is collision-free (H-OBCA's practice).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -22,6 +23,7 @@ from jumpnav.jump.problem import BOX_VERTICES, LINK_POINTS, N_OBSTACLES, ROBOT_P
 from jumpnav.jump.window import Window
 from jumpnav.robot.leg import sagittal_ik
 from jumpnav.robot.params import GRAVITY_M_S2
+from jumpnav.robot.planar import PlanarModel
 
 TUCK_HIP_RAD = -1.1
 TUCK_KNEE_RAD = 2.3
@@ -32,8 +34,34 @@ def _smooth(s):
     return s * s * (3 - 2 * s)
 
 
+@dataclass(frozen=True)
+class _Ballistic:
+    """The ballistic path of :func:`ballistic_guess`: the take-off point, the flight to the
+    landing point and the phase durations; ``feet0``: the standing feet (columns front, back)."""
+
+    model: PlanarModel
+    q0: np.ndarray
+    feet0: np.ndarray
+    x_to: float  # base at lift-off [m]
+    z_to: float
+    x_land: float  # base at touchdown [m]
+    t_up: float  # lift-off to apex [s]
+    durations: np.ndarray  # T_1..T_4 [s]
+
+
 def ballistic_guess(prob: JumpProblem, window: Window) -> np.ndarray:
     """A full initial point (primal) for ``prob`` and ``window``."""
+    path = _ballistic_path(prob, window)
+    x = {"T": path.durations[:, None]}
+    for ph, n in zip(PHASES, prob.options.intervals):
+        x.update(_phase_blocks(prob, window, ph, *_ballistic_nodes(path, ph, n)))
+    return _pack(prob, x)
+
+
+def _ballistic_path(prob: JumpProblem, window: Window) -> _Ballistic:
+    """The apex between the sill (tucked feet above it) and the head bar (the top of the trunk
+    and payload below it), the take-off and landing points, and the durations from the flight
+    times (within their bounds)."""
     opt = prob.options
     model = prob.model
     q0 = prob.q_stand
@@ -47,81 +75,85 @@ def ballistic_guess(prob: JumpProblem, window: Window) -> np.ndarray:
     z_apex = max(z0 + 0.06, 0.5 * (z_lo + z_hi) if z_hi > z_lo else z_lo)
     z_apex = min(z_apex, z_lo + 0.15) if not window.has_head else z_apex
     z_to = z0 + 0.06
-    x_to = 0.06
-    x_land = max(window.x_far_m + 0.42, 0.5)
     t_up = math.sqrt(2 * max(z_apex - z_to, 0.01) / GRAVITY_M_S2)
     t_dn = math.sqrt(2 * max(z_apex - z0, 0.01) / GRAVITY_M_S2)
     bounds = opt.duration_bounds_s
     durations = np.array([0.25, 0.15, t_up + t_dn, 0.30])
     durations = np.clip(durations, [b[0] for b in bounds], [b[1] for b in bounds])
-    T3 = durations[2]
+    return _Ballistic(model=model, q0=q0, feet0=np.asarray(model.feet(q0)), x_to=0.06, z_to=z_to,
+                      x_land=max(window.x_far_m + 0.42, 0.5), t_up=t_up, durations=durations)
 
-    feet0 = np.asarray(model.feet(q0))  # (2, 2): columns front, back
 
-    def planted(q, leg):
-        """Set the hip and knee of ``leg`` (0 front, 1 back) so that its foot stays at feet0."""
-        sign = 1.0 if leg == 0 else -1.0
-        R = rot(q[2])
-        hip = q[0:2] + R @ np.array([sign * lp.hip_x_m, lp.hip_z_m])
-        x, z = R.T @ (feet0[:, leg] - hip)
-        q[3 + 2 * leg], q[4 + 2 * leg] = sagittal_ik(lp.l_thigh_m, lp.l_shank_m, x, z)
+def _ballistic_nodes(path: _Ballistic, ph, n: int):
+    """q, qd, qdd, tau, grf at the n + 1 nodes of a phase: q on the path, its finite
+    differences, the weight shared among the contact feet, then inverse dynamics."""
+    i = ph.number
+    model = path.model
+    s = np.linspace(0, 1, n + 1)
+    q = np.stack([_path_q(path, i, si) for si in s], axis=1)
+    dt = path.durations[i - 1] / n
+    qd = np.gradient(q, dt, axis=1)
+    qdd = np.gradient(qd, dt, axis=1)
+    if i == 1:
+        qd[:, 0] = 0
+    weight = model.total_mass_kg * GRAVITY_M_S2
+    grf = np.zeros((4, n + 1))
+    nc = len(ph.contacts)
+    for fi, foot in enumerate(FEET):
+        if ph.in_contact(foot):
+            grf[2 * fi + 1] = weight / nc
+    tau = np.zeros((4, n + 1))
+    for j in range(n + 1):
+        tau[:, j], grf[:, j] = _inverse_dynamics(model, q[:, j], qd[:, j], qdd[:, j], ph, grf[:, j])
+    return q, qd, qdd, tau, grf
 
-    def path(i, s):
-        """q of phase i at normalized time s in [0, 1]."""
-        q = q0.copy()
-        if i == 1:  # crouch and shift slightly forward
-            q[0] = 0.02 * _smooth(s)
-            q[1] = z0 - 0.04 * math.sin(math.pi * s)
-            q[2] = -0.15 * _smooth(s)
-            planted(q, 0)
-            planted(q, 1)
-        elif i == 2:  # pitch up and extend the back leg
-            q[0] = 0.02 + (x_to - 0.02) * s
-            q[1] = z0 + (z_to - z0) * s
-            q[2] = -0.15 - 0.1 * s
-            planted(q, 0)
-            a = _smooth(s)
-            q[3] += (TUCK_HIP_RAD - q[3]) * a
-            q[4] += (TUCK_KNEE_RAD - q[4]) * a
-            planted(q, 1)
-        elif i == 3:
-            t = s * T3
-            vz = GRAVITY_M_S2 * t_up
-            q[0] = x_to + (x_land - x_to) * s
-            q[1] = z_to + vz * t - 0.5 * GRAVITY_M_S2 * t * t
-            q[2] = -0.25 + 0.25 * s
-            # from the lift-off pose into the tuck, held over the bars, out to the stance
-            lift = path(2, 1.0)
-            tuck = np.array([TUCK_HIP_RAD, TUCK_KNEE_RAD] * 2)
-            a, b = _smooth(s / 0.3), _smooth((s - 0.6) / 0.4)
-            q[3:7] = (1 - b) * ((1 - a) * lift[3:7] + a * tuck) + b * q0[3:7]
-        else:
-            q[0] = x_land
-            q[1] = z0
-        return q
 
-    x = {}
-    x["T"] = durations[:, None]
-    weight = prob.model.total_mass_kg * GRAVITY_M_S2
-    for ph, n in zip(PHASES, opt.intervals):
-        i = ph.number
-        s = np.linspace(0, 1, n + 1)
-        q = np.stack([path(i, si) for si in s], axis=1)
-        dt = durations[i - 1] / n
-        qd = np.gradient(q, dt, axis=1)
-        qdd = np.gradient(qd, dt, axis=1)
-        if i == 1:
-            qd[:, 0] = 0
-        grf = np.zeros((4, n + 1))
-        nc = len(ph.contacts)
-        for fi, foot in enumerate(FEET):
-            if ph.in_contact(foot):
-                grf[2 * fi + 1] = weight / nc
-        tau = np.zeros((4, n + 1))
-        for j in range(n + 1):
-            tau[:, j], grf[:, j] = _inverse_dynamics(model, q[:, j], qd[:, j], qdd[:, j], ph, grf[:, j])
-        x.update(_phase_blocks(prob, window, ph, q, qd, qdd, tau, grf))
-    return _pack(prob, x)
+def _path_q(path: _Ballistic, i: int, s: float) -> np.ndarray:
+    """q of phase i at normalized time s in [0, 1]."""
+    q0 = path.q0
+    z0 = q0[1]
+    q = q0.copy()
+    if i == 1:  # crouch and shift slightly forward
+        q[0] = 0.02 * _smooth(s)
+        q[1] = z0 - 0.04 * math.sin(math.pi * s)
+        q[2] = -0.15 * _smooth(s)
+        _plant(path, q, 0)
+        _plant(path, q, 1)
+    elif i == 2:  # pitch up and extend the back leg
+        q[0] = 0.02 + (path.x_to - 0.02) * s
+        q[1] = z0 + (path.z_to - z0) * s
+        q[2] = -0.15 - 0.1 * s
+        _plant(path, q, 0)
+        a = _smooth(s)
+        q[3] += (TUCK_HIP_RAD - q[3]) * a
+        q[4] += (TUCK_KNEE_RAD - q[4]) * a
+        _plant(path, q, 1)
+    elif i == 3:
+        t = s * path.durations[2]
+        vz = GRAVITY_M_S2 * path.t_up
+        q[0] = path.x_to + (path.x_land - path.x_to) * s
+        q[1] = path.z_to + vz * t - 0.5 * GRAVITY_M_S2 * t * t
+        q[2] = -0.25 + 0.25 * s
+        # from the lift-off pose into the tuck, held over the bars, out to the stance
+        lift = _path_q(path, 2, 1.0)
+        tuck = np.array([TUCK_HIP_RAD, TUCK_KNEE_RAD] * 2)
+        a, b = _smooth(s / 0.3), _smooth((s - 0.6) / 0.4)
+        q[3:7] = (1 - b) * ((1 - a) * lift[3:7] + a * tuck) + b * q0[3:7]
+    else:
+        q[0] = path.x_land
+        q[1] = z0
+    return q
+
+
+def _plant(path: _Ballistic, q: np.ndarray, leg: int) -> None:
+    """Set the hip and knee of ``leg`` (0 front, 1 back) in q so that its foot stays where it
+    stands."""
+    lp = path.model.lumped
+    sign = 1.0 if leg == 0 else -1.0
+    R = rot(q[2])
+    hip = q[0:2] + R @ np.array([sign * lp.hip_x_m, lp.hip_z_m])
+    x, z = R.T @ (path.feet0[:, leg] - hip)
+    q[3 + 2 * leg], q[4 + 2 * leg] = sagittal_ik(lp.l_thigh_m, lp.l_shank_m, x, z)
 
 
 def _phase_blocks(prob: JumpProblem, window: Window, ph, q, qd, qdd, tau, grf) -> dict[str, np.ndarray]:
