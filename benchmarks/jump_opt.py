@@ -20,7 +20,7 @@ from pathlib import Path
 
 from jumpnav.errors import SolveError
 from jumpnav.jump.optimize import get_problem, optimize_jump
-from jumpnav.jump.options import JumpOptions
+from jumpnav.jump.options import paper_options
 from jumpnav.jump.search import max_sill_height
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import load_params
@@ -54,11 +54,11 @@ def main() -> int:
     load = os.getloadavg()
     lines += [f"Machine: {os.cpu_count()} cores, shared; load average at start {load[0]:.1f} / {load[1]:.1f} "
               f"(other agents were running: wall times are inflated, CPU times are the fairer figure).",
-              "IPOPT 3.14 + MUMPS via CasADi, SX expanded; default `JumpOptions` "
-              f"(intervals {JumpOptions().intervals}).", ""]
+              "IPOPT 3.14 + MUMPS via CasADi, SX expanded; the paper's formulation `paper_options()` "
+              f"(intervals {paper_options().intervals}).", ""]
 
     # ---- build time
-    _, wall_b, cpu_b = _timed(lambda: get_problem(paper, JumpOptions()))
+    _, wall_b, cpu_b = _timed(lambda: get_problem(paper, paper_options()))
     lines += [f"Building the NLP (paper robot): {wall_b:.2f} s wall, {cpu_b:.2f} s CPU (once per robot and options; "
               "the window is a parameter).", ""]
 
@@ -131,7 +131,7 @@ def main() -> int:
 
     # ---- reference formulation
     print("reference formulation ...", file=sys.stderr, flush=True)
-    ref_opt = JumpOptions(contact_model="acceleration", touchdown="soft", obca_norm="distance", box_center="mean")
+    ref_opt = paper_options(contact_model="acceleration", touchdown="soft", obca_norm="distance", box_center="mean")
     ref = _case(paper, Window(0.13, 0.60), ref_opt, "paper-literal")
     ours = rows[0]
     lines += ["## Against the paper's literal formulation (same window, same check)", "",

@@ -4,7 +4,7 @@
 
 For each case (the paper's 0.13 m sill with the 2.25 kg payload, a 0.24 m sill without it,
 and 0.30 m without it), the jump is optimized (``jumpnav.jump.optimize_jump`` with
-``transfer_options()``), simulated with the 1 kHz controller under the torque limits, and
+the default options, preset "robust"), simulated with the 1 kHz controller under the torque limits, and
 measured: cleared, window contacts, landed upright, bar clearance, tracking. The paper's case
 then runs the robustness trials (two seeds, and the previous option set as a peer), and a
 deliberately too-weak feed-forward (tau_des x 0.5) as a negative control.
@@ -32,16 +32,16 @@ import numpy as np
 from jumpnav.control.jump_gains import JumpGains, paper_gains
 from jumpnav.control.jump_reference import load_reference
 from jumpnav.jump.optimize import optimize_jump
-from jumpnav.jump.options import JumpOptions, box_transfer_options, transfer_options
+from jumpnav.jump.options import JumpOptions, box_options, paper_options
 from jumpnav.jump.trajectory import save_npz
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import load_params
 from jumpnav.runs.jump_robustness import run_robustness
 from jumpnav.runs.jump_sim import JumpPerturbation, simulate_jump
 
-CASES = (("paper: 0.13 m sill, 2.25 kg", 0.13, 0.60, 2.25, transfer_options),
-         ("0.24 m sill, no payload", 0.24, 0.60, 0.0, transfer_options),
-         ("0.30 m sill, no payload (aim)", 0.30, 0.60, 0.0, transfer_options))
+CASES = (("paper: 0.13 m sill, 2.25 kg", 0.13, 0.60, 2.25, JumpOptions),
+         ("0.24 m sill, no payload", 0.24, 0.60, 0.0, JumpOptions),
+         ("0.30 m sill, no payload (aim)", 0.30, 0.60, 0.0, JumpOptions))
 OUT = Path(__file__).resolve().parent / "results" / "jump_sim.md"
 SPEED_RUNS = 5
 UNTUNED_SEED = 11
@@ -145,16 +145,16 @@ def main() -> None:
                   "friction U(0.4, 1.0), motor strength U(0.9, 1.1), control latency U(0, 2 ms), touchdown "
                   "timing U(+-20 ms) via the landing ground height. The option set was tuned on seed 0 "
                   f"(30 trials); seed {UNTUNED_SEED} was never used for tuning. The peers: the plans of the "
-                  "paper's formulation and of `box_transfer_options()` (the paper's one bounding box with "
+                  "paper's formulation and of `box_options()` (the paper's one bounding box with "
                   "margins) with the same controller.", "",
                   "| plan | seed | trials | success | friction 0.4-0.5 | 0.5-0.6 | 0.6-0.7 | 0.7-0.8 | 0.8-0.9 | "
                   "0.9-1.0 | failure reasons (trials) | time |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-        runs = [("`transfer_options()`", paper_ref, args.seed), ("`transfer_options()`", paper_ref, args.seed + 1),
-                ("`transfer_options()`", paper_ref, args.seed + 2),
-                ("`transfer_options()`, seed never used for tuning", paper_ref, UNTUNED_SEED)]
+        runs = [("default (`JumpOptions()`)", paper_ref, args.seed), ("default (`JumpOptions()`)", paper_ref, args.seed + 1),
+                ("default (`JumpOptions()`)", paper_ref, args.seed + 2),
+                ("default (`JumpOptions()`), seed never used for tuning", paper_ref, UNTUNED_SEED)]
         unsolved = []
-        for peer_name, peer_options in (("paper's formulation `JumpOptions()` (peer)", JumpOptions()),
-                                        ("box set `box_transfer_options()` (peer)", box_transfer_options())):
+        for peer_name, peer_options in (("paper's formulation `paper_options()` (peer)", paper_options()),
+                                        ("box set `box_options()` (peer)", box_options())):
             try:
                 peer = optimize_jump(paper_params, Window(0.13, 0.60), peer_options)
             except Exception as e:  # an unsolvable peer is a row of the table, not a crash

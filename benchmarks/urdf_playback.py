@@ -2,7 +2,7 @@
 
     PYTHONPATH=src python -m benchmarks.urdf_playback
 
-The paper's case (0.13 m sill, 0.60 m head, 2.25 kg) is optimized with jumpnav's transfer
+The paper's case (0.13 m sill, 0.60 m head, 2.25 kg) is optimized with jumpnav's default
 options and written to MIT's ``jump.dat``. That file is played by
 :func:`jumpnav.runs.dat_playback.play_dat` (joint PD + tau/2 feed-forward, no trunk feedback, as
 MIT's jump controllers do) on pybullet_data's Mini Cheetah URDF in MuJoCo, over a grid of PD
@@ -18,7 +18,7 @@ from pathlib import Path
 
 from benchmarks.common import write_result
 from jumpnav.jump.optimize import optimize_jump
-from jumpnav.jump.options import transfer_options
+from jumpnav.jump.options import JumpOptions
 from jumpnav.jump.trajectory import read_dat, write_dat
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import load_params
@@ -48,7 +48,7 @@ def _cell(r) -> str:
 def main() -> None:
     params = load_params().with_payload(2.25)
     t0 = time.perf_counter()
-    res = optimize_jump(params, Window(0.13, 0.60), transfer_options())
+    res = optimize_jump(params, Window(0.13, 0.60), JumpOptions())
     solve_s = time.perf_counter() - t0
     with tempfile.TemporaryDirectory() as d:
         dat = read_dat(write_dat(res.trajectory, Path(d) / "jump.dat"))
@@ -66,7 +66,7 @@ def main() -> None:
                 cells.append(_cell(r))
             rows.append(f"| {kp:g} | {kd:g} | {'tau/2' if ff == 1.0 else 'tau/4 (control)'} | " + " | ".join(cells) + " |")
     summary = ", ".join(f"{name}: {n} of {len(GAINS)}" for name, n in wins.items())
-    body = f"""The paper's case optimized with `transfer_options()` (check passed: {res.success}, {solve_s:.0f} s),
+    body = f"""The paper's case optimized with the default options (`JumpOptions()`) (check passed: {res.success}, {solve_s:.0f} s),
 written to MIT's `jump.dat` and played as Cheetah-Software's jump controllers play it: a 700-step
 crouch, then joint PD to the file's angles and rates with half the lumped torque as feed-forward per
 leg, no trunk feedback, then a hold with Kp 25 / Kd 2 (`jumpnav.runs.dat_playback`). Success: no

@@ -114,12 +114,12 @@ def test_backend_falls_back_to_the_next_option_set(tmp_path):
     import numpy as np
 
     from jumpnav.behavior.jump_backends import JumpBackends
-    from jumpnav.jump.options import JumpOptions, box_transfer_options
+    from jumpnav.jump.options import JumpOptions, box_options
     from jumpnav.robot.params import load_params
 
     msgs = []
     b = JumpBackends(load_params(), progress=msgs.append,
-                     options=(JumpOptions(max_iter=1), box_transfer_options()))
+                     options=(JumpOptions(max_iter=1), box_options()))
     geo = b.optimize(JumpRequest(sill_m=0.13, head_m=0.60, depth_m=0.05, payload_kg=0.0), tmp_path / "j")
     assert any("option set 1 of 2 did not solve" in m for m in msgs)
     assert geo["landing_x_m"] > geo["bar_far_x_m"]

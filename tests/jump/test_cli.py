@@ -63,15 +63,20 @@ def test_optimize_writes_every_file(tmp_path, capsys):
 
 
 def test_option_sets_of_the_command_line():
-    """--transfer is TRANSFER_DEFAULTS, an explicit flag wins."""
+    """No flag gives the default (robust) options; --preset names another set; an explicit
+    flag wins over the preset; an unknown preset is refused by argparse."""
     import argparse
 
     from jumpnav.cli.jump import add_solver_args, jump_options
-    from jumpnav.jump.options import transfer_options
+    from jumpnav.jump.options import JumpOptions, paper_options
 
     p = argparse.ArgumentParser()
     add_solver_args(p)
-    assert jump_options(p.parse_args(["--transfer"])) == transfer_options()
-    o = jump_options(p.parse_args(["--transfer", "--torque-margin", "0.05"]))
-    assert o.torque_margin == 0.05 and o.min_knee_height_m == transfer_options().min_knee_height_m
+    assert jump_options(p.parse_args([])) == JumpOptions()
+    assert jump_options(p.parse_args(["--preset", "paper"])) == paper_options()
+    assert jump_options(p.parse_args(["--preset", "paper"])) != JumpOptions()
+    o = jump_options(p.parse_args(["--preset", "paper", "--torque-margin", "0.05"]))
+    assert o.torque_margin == 0.05 and o.geometry == paper_options().geometry
     assert jump_options(p.parse_args([])) == jump_options(p.parse_args(["--max-iter", "1500"]))
+    with pytest.raises(SystemExit):
+        p.parse_args(["--preset", "transfer"])

@@ -74,9 +74,10 @@ def test_lower_head_gives_a_flatter_flight(low_head_jump, open_head_jump):
 
 
 def test_too_low_head_is_reported_infeasible(paper_params):
-    need = min_opening_m(paper_params, __import__("jumpnav.jump.options", fromlist=["JumpOptions"]).JumpOptions())
+    options = __import__("jumpnav.jump.options", fromlist=["paper_options"]).paper_options()
+    need = min_opening_m(paper_params, options)
     with pytest.raises(SolveError, match="infeasible window") as e:
-        optimize_jump(paper_params, Window(0.13, 0.13 + need - 0.01))
+        optimize_jump(paper_params, Window(0.13, 0.13 + need - 0.01), options)
     assert e.value.status == "Infeasible_Window"
 
 

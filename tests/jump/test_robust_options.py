@@ -60,14 +60,19 @@ def test_rolling_contact_point_is_at_rest_when_the_ball_rolls(base_params):
     assert dxc == pytest.approx(-r * dtheta, rel=1e-3, abs=1e-12)
 
 
-def test_transfer_preset_and_paper_defaults():
-    from jumpnav.jump.options import TRANSFER_DEFAULTS, transfer_options
+def test_presets_the_default_and_the_paper():
+    from jumpnav.jump.options import PAPER_CHANGES, PRESETS, ParameterError, paper_options, preset_options
 
+    assert next(iter(PRESETS)) == "robust" and preset_options("robust") == JumpOptions()
     base = JumpOptions()
-    assert base.torque_margin == 0.0 and base.min_trunk_height_m == 0.0 and not base.land_at_rest
-    t = transfer_options(clearance_m=0.03)
-    assert t.clearance_m == 0.03
-    assert all(getattr(t, k) == v for k, v in TRANSFER_DEFAULTS.items() if k != "clearance_m")
+    assert base.torque_margin > 0 and base.geometry == "parts" and base.rolling_foot and base.continuation
+    paper = paper_options()
+    assert paper.torque_margin == 0.0 and paper.min_trunk_height_m == 0.0 and paper.geometry == "box"
+    assert all(getattr(paper, k) == v for k, v in PAPER_CHANGES.items())
+    assert paper_options(clearance_m=0.05).clearance_m == 0.05
+    assert all(p.description for p in PRESETS.values())
+    with pytest.raises(ParameterError, match="presets: robust, paper, box"):
+        preset_options("transfer")
 
 
 def test_problem_has_the_transfer_blocks_and_bounds(base_params):

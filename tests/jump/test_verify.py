@@ -13,7 +13,7 @@ from jumpnav.robot.planar import PlanarModel
 
 def test_hand_built_colliding_trajectory_is_caught(paper_params):
     """The robot stands still for 0.2 s while a bar passes through its trunk."""
-    from jumpnav.jump.options import JumpOptions
+    from jumpnav.jump.options import paper_options
 
     model = PlanarModel(paper_params)
     q0 = model.standing_q()
@@ -26,19 +26,19 @@ def test_hand_built_colliding_trajectory_is_caught(paper_params):
     bar = np.array([[0.0, 0.05, 0.0, 0.4]])  # through the trunk, x in [0, 0.05]
     traj = Trajectory(t=t, q=q, qd=np.zeros((n, 7)), tau=np.zeros((n, 4)), grf=grf, phase=np.ones(n),
                       points=points, obstacles=bar)
-    rep = verify_jump(paper_params, JumpOptions(), traj)
+    rep = verify_jump(paper_params, paper_options(), traj)
     assert rep.collides and not rep.passed
     assert any("collision" in f for f in rep.failures)
     # moved 1 m away, the same standing robot is clear, by the right distance
     far = dataclasses.replace(traj, obstacles=np.array([[1.0, 1.05, 0.0, 0.4]]))
-    rep2 = verify_jump(paper_params, JumpOptions(), far)
+    rep2 = verify_jump(paper_params, paper_options(), far)
     assert not rep2.collides
     # the bar spans z 0..0.4 m, the robot's whole height at its front: the clearance is the
     # horizontal gap from the bar's near face (x = 1 m) to the robot's front, the farther of the
     # trunk's front face and a key point plus the link radius (the legs are capsules about them,
     # which shapely's buffer draws as polygons, 16 segments a quarter circle: up to
     # r (1 - cos(pi / 64)) short of the circle)
-    r = JumpOptions().link_radius_m
+    r = paper_options().link_radius_m
     front = max(max(p[:, 0].max() for p in points) + r, paper_params.body.size_m[0] / 2)
     assert 0.0 <= rep2.min_clearance_m - (1.0 - front) <= r * (1 - math.cos(math.pi / 64))
 

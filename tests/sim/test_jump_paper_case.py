@@ -2,7 +2,7 @@
 MuJoCo: it clears the window without touching it and lands upright; the left and right legs
 stay symmetric; a too-weak feed-forward makes the check report a failure.
 
-Real physics and the real optimizer (jumpnav.jump, ``transfer_options()``): no stand-ins.
+Real physics and the real optimizer (jumpnav.jump, ``JumpOptions()``): no stand-ins.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from jumpnav.cli.main import main
 from jumpnav.control.jump_gains import JumpGains
 from jumpnav.control.jump_reference import load_reference
 from jumpnav.jump.optimize import optimize_jump
-from jumpnav.jump.options import transfer_options
+from jumpnav.jump.options import JumpOptions
 from jumpnav.jump.trajectory import save_npz
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import load_params
@@ -29,7 +29,7 @@ NAMES = joint_names()
 @pytest.fixture(scope="module")
 def paper_case(tmp_path_factory):
     params = load_params().with_payload(2.25)
-    res = optimize_jump(params, Window(0.13, 0.60), transfer_options(), verify=False)
+    res = optimize_jump(params, Window(0.13, 0.60), JumpOptions(), verify=False)
     d = tmp_path_factory.mktemp("paper_case")
     save_npz(res.trajectory, d / "trajectory.npz")
     (d / "summary.json").write_text(json.dumps({"payload_kg": 2.25}))

@@ -19,7 +19,7 @@ from independent_model import URDF_JOINT_MAP, URDF_LEG, URDF_NAMING, urdf_kinema
 from jumpnav.control.jump_reference import load_reference
 from jumpnav.errors import ParameterError
 from jumpnav.jump.optimize import optimize_jump
-from jumpnav.jump.options import transfer_options
+from jumpnav.jump.options import JumpOptions
 from jumpnav.jump.trajectory import read_dat, save_npz, write_dat
 from jumpnav.jump.window import Window
 from jumpnav.robot.params import LEGS, load_params
@@ -34,7 +34,7 @@ JOINT_COLUMNS = slice(3, 7)
 @pytest.fixture(scope="module")
 def plan(tmp_path_factory):
     params = load_params().with_payload(2.25)
-    res = optimize_jump(params, Window(0.13, 0.60), transfer_options(), verify=False)
+    res = optimize_jump(params, Window(0.13, 0.60), JumpOptions(), verify=False)
     d = tmp_path_factory.mktemp("paper_case")
     save_npz(res.trajectory, d / "trajectory.npz")
     write_dat(res.trajectory, d / "jump.dat")

@@ -41,14 +41,14 @@ class JumpBackends:
         independent check (re-integration, exact clearance, limits). When False such a solution
         still goes on to the MuJoCo verification, which alone decides, and the check's failures
         are kept in its summary. ``options``: the optimizer's JumpOptions, or a sequence of them
-        tried in order (default: :func:`jumpnav.jump.options.transfer_options`, the plans
-        measured most robust on the 3D robot, then :func:`jumpnav.jump.options.box_transfer_options`,
+        tried in order (default: :class:`jumpnav.jump.options.JumpOptions` (preset "robust"), the
+        plans that jump best on the 3D robot, then the preset "box",
         which solves windows the first does not). With more than one set, a plan is checked in MuJoCo before the next set is
         given up on: the first set whose plan solves and runs is kept."""
-        from jumpnav.jump.options import JumpOptions, box_transfer_options, transfer_options
+        from jumpnav.jump.options import JumpOptions, box_options
 
         if options is None:
-            options = (transfer_options(), box_transfer_options())
+            options = (JumpOptions(), box_options())
         self.option_sets = (options,) if isinstance(options, JumpOptions) else tuple(options)
         if not self.option_sets or not all(isinstance(o, JumpOptions) for o in self.option_sets):
             raise ParameterError("options must be JumpOptions or a non-empty sequence of JumpOptions")

@@ -51,39 +51,33 @@ def add_window_args(p: argparse.ArgumentParser, sill_required: bool = True, head
 
 
 def add_solver_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--clearance", type=finite_nonneg, default=None, metavar="M",
-                   help="margin d_min kept from the bars [m] (default 0.02; the sill: --feet-clearance)")
-    p.add_argument("--max-iter", type=int, default=None, metavar="N", help="IPOPT iteration limit")
-    from jumpnav.jump.options import TRANSFER_DEFAULTS as T
+    """--preset and the options a user may change on top of it."""
+    from jumpnav.jump.options import DEFAULT_PRESET, PRESETS, JumpOptions
 
-    p.add_argument("--transfer", action="store_true",
-                   help=f"plan for the 3D robot in MuJoCo: every part {100 * T['clearance_m']:g} cm from the bars "
-                        f"({100 * T['d_min_feet_m']:g} cm from the sill), take-off friction {T['mu_takeoff']:g}, "
-                        f"knees {100 * T['min_knee_height_m']:g} cm off the floor, torque margin "
-                        f"{100 * T['torque_margin']:g} %%, |pitch| <= "
-                        f"{T['pitch_touchdown_max_rad']:g} rad at touchdown, trunk >= {100 * T['min_trunk_height_m']:g} "
-                        "cm above the floor, rolling foot (jumpnav.jump.options.transfer_options)")
-    p.add_argument("--torque-margin", type=finite_nonneg, default=None, metavar="F",
-                   help=f"fraction of the torque limits the plan leaves for feedback (default 0; --transfer: "
-                        f"{T['torque_margin']:g})")
+    d = JumpOptions()
+    p.add_argument("--preset", choices=tuple(PRESETS), default=DEFAULT_PRESET,
+                   help="the jump option set: " + "; ".join(f"{name}: {pr.description}" for name, pr in PRESETS.items())
+                   + f" (default {DEFAULT_PRESET})")
+    p.add_argument("--clearance", type=finite_nonneg, default=None, metavar="M",
+                   help=f"margin d_min kept from the bars [m] (default {d.clearance_m:g}; the sill: --feet-clearance)")
     p.add_argument("--feet-clearance", type=finite_nonneg, default=None, metavar="M",
-                   help="margin kept from the sill, where feet and shanks pass, if above --clearance [m] "
-                        f"(--transfer: {T['d_min_feet_m']:g})")
+                   help=f"margin kept from the sill, where feet and shanks pass, if above --clearance [m] "
+                        f"(default {d.d_min_feet_m:g})")
+    p.add_argument("--torque-margin", type=finite_nonneg, default=None, metavar="F",
+                   help=f"fraction of the torque limits the plan leaves for feedback (default {d.torque_margin:g})")
+    p.add_argument("--max-iter", type=int, default=None, metavar="N", help="IPOPT iteration limit")
 
 
 def jump_options(args):
-    from jumpnav.jump.options import TRANSFER_DEFAULTS, JumpOptions
+    """The options of ``--preset`` with the explicitly given flags on top."""
+    from jumpnav.jump.options import DEFAULT_PRESET, preset_options
 
-    kw = dict(TRANSFER_DEFAULTS) if getattr(args, "transfer", False) else {}
-    if getattr(args, "clearance", None) is not None:
-        kw["clearance_m"] = args.clearance
-    if getattr(args, "max_iter", None) is not None:
-        kw["max_iter"] = args.max_iter
-    if getattr(args, "torque_margin", None) is not None:
-        kw["torque_margin"] = args.torque_margin
-    if getattr(args, "feet_clearance", None) is not None:
-        kw["d_min_feet_m"] = args.feet_clearance
-    return JumpOptions(**kw)
+    kw = {}
+    for flag, field in (("clearance", "clearance_m"), ("feet_clearance", "d_min_feet_m"),
+                        ("torque_margin", "torque_margin"), ("max_iter", "max_iter")):
+        if getattr(args, flag, None) is not None:
+            kw[field] = getattr(args, flag)
+    return preset_options(getattr(args, "preset", DEFAULT_PRESET), **kw)
 
 
 def make_window(args, head=None):

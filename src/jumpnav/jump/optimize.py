@@ -13,7 +13,7 @@ import numpy as np
 
 from jumpnav.errors import ParameterError, SolveError
 from jumpnav.jump.guess import ballistic_guess, trajectory_guess
-from jumpnav.jump.options import JumpOptions
+from jumpnav.jump.options import JumpOptions, options_changes, paper_options
 from jumpnav.jump.phases import PHASES
 from jumpnav.jump.problem import JumpProblem, build_problem, window_parameters
 from jumpnav.jump.solve import NlpSolution, solve_nlp
@@ -74,6 +74,7 @@ class JumpResult:
             "depth_m": w.depth_m,
             "distance_m": w.distance_m,
             "clearance_margin_m": self.options.clearance_m,
+            "options_changed": options_changes(self.options),
             "verification": v.as_dict(),
         }
 
@@ -122,9 +123,9 @@ def continuation_options(options: JumpOptions) -> JumpOptions:
     off the floor. It converges from the ballistic guess; its trajectory, resampled onto
     ``options``' grid (:func:`jumpnav.jump.guess.trajectory_guess`), starts ``options``'
     problem."""
-    return JumpOptions(geometry=options.geometry, rolling_foot=options.rolling_foot,
-                       min_knee_height_m=max(options.min_knee_height_m, CONTINUATION_KNEE_M),
-                       max_iter=options.max_iter, tol=options.tol, max_cpu_s=options.max_cpu_s)
+    return paper_options(geometry=options.geometry, rolling_foot=options.rolling_foot,
+                         min_knee_height_m=max(options.min_knee_height_m, CONTINUATION_KNEE_M),
+                         max_iter=options.max_iter, tol=options.tol, max_cpu_s=options.max_cpu_s)
 
 
 def get_problem(params: RobotParams, options: JumpOptions) -> JumpProblem:
@@ -194,7 +195,7 @@ def optimize_jump(params: RobotParams, window: Window, options: JumpOptions | No
     Args:
         params: the robot (payload included).
         window: the two bars.
-        options: how to build and solve; defaults to :class:`JumpOptions()`.
+        options: how to build and solve; defaults to :class:`JumpOptions()` (preset "robust").
         warm_from: a solved neighbour. With the same robot and options its primal and dual
             solution start IPOPT in warm-start mode; with other options (another problem
             structure) its trajectory, resampled onto this problem's grid

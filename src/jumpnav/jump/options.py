@@ -37,7 +37,7 @@ class CostWeights:
     """
 
     final_q: float = 20.0
-    qd: float = 1e-3
+    qd: float = 1e-2
     qdd: float = 1e-5
     qdd_smoothness: float = 1e-4
     grf: float = 1e-5
@@ -96,7 +96,9 @@ SOLVER_ONLY_FIELDS = frozenset({"max_iter", "tol", "max_cpu_s", "continuation"})
 
 @dataclass(frozen=True)
 class JumpOptions:
-    """How the jump NLP is built and solved.
+    """How the jump NLP is built and solved. The defaults are the set that jumps best on the 3D
+    robot in MuJoCo (preset "robust"); :data:`PRESETS` names the others (the paper's formulation,
+    the paper's bounding box with margins). Every field can be changed on top of any preset.
 
     Attributes:
         intervals: collocation intervals N_i per phase (1..4) [-].
@@ -106,8 +108,6 @@ class JumpOptions:
         mu_landing: friction coefficient in phase 4, lower than take-off (paper IV-C) [-].
         grf_z_min_n, grf_z_max_n: bounds of a contact foot's normal force (lumped leg) [N].
         clearance_m: d_min, the margin kept between the robot and each bar [m].
-        (The transfer options below default to the paper's formulation; :func:`transfer_options`
-        gives the set measured best in MuJoCo.)
         d_min_feet_m: the margin kept from the lower bar (the sill) if larger than d_min [m], where the feet and
             shanks pass: in MuJoCo the first contact of a failed jump is nearly always a rear
             foot or shank on the sill, so it gets a larger margin than d_min (also used by the
@@ -176,26 +176,26 @@ class JumpOptions:
         weights: the cost weights.
     """
 
-    intervals: tuple[int, int, int, int] = (8, 12, 14, 10)
+    intervals: tuple[int, int, int, int] = (12, 15, 20, 12)
     duration_bounds_s: tuple[tuple[float, float], ...] = ((0.10, 0.40), (0.08, 0.30), (0.10, 0.80), (0.15, 0.40))
     mu_takeoff: float = 0.5
     mu_landing: float = 0.35
     grf_z_min_n: float = 0.0
     grf_z_max_n: float = 400.0
-    clearance_m: float = 0.02
-    d_min_feet_m: float = 0.0
-    torque_margin: float = 0.0
-    pitch_touchdown_max_rad: float = math.inf
-    pitch_takeoff_max_rad: float = math.inf
+    clearance_m: float = 0.03
+    d_min_feet_m: float = 0.05
+    torque_margin: float = 0.14
+    pitch_touchdown_max_rad: float = 0.17
+    pitch_takeoff_max_rad: float = 0.45
     land_at_rest: bool = False
-    min_trunk_height_m: float = 0.0
-    rolling_foot: bool = False
-    geometry: Geometry = Geometry.BOX
-    swing_clearance_m: float = 0.0
-    stance_force_min_n: float = 0.0
+    min_trunk_height_m: float = 0.10
+    rolling_foot: bool = True
+    geometry: Geometry = Geometry.PARTS
+    swing_clearance_m: float = 0.01
+    stance_force_min_n: float = 10.0
     constrained_friction: bool = False
-    min_knee_height_m: float = 0.0
-    landing_knee_height_m: float = 0.0
+    min_knee_height_m: float = 0.10
+    landing_knee_height_m: float = 0.12
     delta_max_m: float = 0.0005
     link_radius_m: float = 0.02
     obca_norm: ObcaNorm = ObcaNorm.SIGNED
@@ -203,7 +203,7 @@ class JumpOptions:
     touchdown: Touchdown = Touchdown.IMPACT
     impulse_max_ns: float = 15.0
     box_center: BoxCenter = BoxCenter.FREE
-    continuation: bool = False
+    continuation: bool = True
     max_iter: int = 1500
     tol: float = 1e-6
     max_cpu_s: float = 120.0
@@ -261,38 +261,78 @@ class JumpOptions:
         return replace(self, **changes)
 
 
-TRANSFER_DEFAULTS = {"torque_margin": 0.14, "pitch_touchdown_max_rad": 0.17, "pitch_takeoff_max_rad": 0.45,
-                     "min_trunk_height_m": 0.10, "geometry": "parts", "mu_takeoff": 0.5,
-                     "swing_clearance_m": 0.01, "clearance_m": 0.03, "d_min_feet_m": 0.05,
-                     "stance_force_min_n": 10.0, "rolling_foot": True, "min_knee_height_m": 0.10,
-                     "landing_knee_height_m": 0.12, "intervals": (12, 15, 20, 12), "continuation": True,
-                     "weights": CostWeights(qd=1e-2)}
-"""The transfer options: the set that jumps best in MuJoCo with the controller of
-:mod:`jumpnav.control.jump_controller` (docs/jump_control.md). Torque margin, pitch within
-10 deg at touchdown and 26 deg on the ground before the lift-off, trunk height; every robot part
-(trunk with payload, each leg link) 3 cm from each bar and the feet and shanks 5 cm from the
-sill; the paper's take-off friction 0.5; free feet 1 cm off the floor at once; every contact
-foot loaded with at least 10 N (lumped) until its lift-off; the knees, which point backward,
-10 cm above the floor in the take-off and 12 cm in the landing; the rolling foot; 20 flight
-intervals; a ten times heavier cost on joint and trunk speeds than the paper's; a cold solve
-continued from the paper's formulation (:func:`jumpnav.jump.optimize.continuation_options`)."""
+PAPER_CHANGES = {"intervals": (8, 12, 14, 10), "clearance_m": 0.02, "d_min_feet_m": 0.0, "torque_margin": 0.0,
+                 "pitch_touchdown_max_rad": math.inf, "pitch_takeoff_max_rad": math.inf, "min_trunk_height_m": 0.0,
+                 "rolling_foot": False, "geometry": Geometry.BOX, "swing_clearance_m": 0.0,
+                 "stance_force_min_n": 0.0, "min_knee_height_m": 0.0, "landing_knee_height_m": 0.0,
+                 "continuation": False, "weights": CostWeights(qd=1e-3)}
+"""The paper's formulation as published, as changes to the default options."""
+BOX_CHANGES = {**PAPER_CHANGES, "torque_margin": 0.12, "d_min_feet_m": 0.04, "pitch_touchdown_max_rad": 0.17,
+               "min_trunk_height_m": 0.10}
+"""The paper's one bounding box with a torque margin, a sill margin, the pitch at touchdown and the
+trunk height, as changes to the default options."""
 
 
-BOX_TRANSFER_DEFAULTS = {"torque_margin": 0.12, "d_min_feet_m": 0.04, "pitch_touchdown_max_rad": 0.17,
-                         "min_trunk_height_m": 0.10}
-"""The paper's one bounding box with a torque margin, a sill margin, the pitch at touchdown and
-the trunk height: the fallback set of the navigation's jump library."""
+@dataclass(frozen=True)
+class Preset:
+    """A named option set: a one-line description and its changes to :class:`JumpOptions`'
+    defaults."""
+
+    name: str
+    description: str
+    changes: Mapping[str, Any]
+
+    def options(self, **changes) -> JumpOptions:
+        """The preset's options with ``changes`` on top."""
+        return JumpOptions(**{**self.changes, **changes})
 
 
-def box_transfer_options(**changes) -> JumpOptions:
-    """JumpOptions with :data:`BOX_TRANSFER_DEFAULTS` (and ``changes``)."""
-    return JumpOptions(**{**BOX_TRANSFER_DEFAULTS, **changes})
+PRESETS = {p.name: p for p in (
+    Preset("robust", "the default: the set that jumps best on the 3D robot in MuJoCo (every part kept "
+           "from each bar, torque margin, pitch and knee limits, rolling foot)", {}),
+    Preset("paper", "the paper's formulation as published (one bounding box, no margins beyond d_min)",
+           PAPER_CHANGES),
+    Preset("box", "the paper's bounding box with a torque margin, a sill margin and pitch and trunk limits "
+           "(the navigation's fallback set)", BOX_CHANGES),
+)}
+"""The named option sets, the default first. :class:`JumpOptions()` is the "robust" set."""
+DEFAULT_PRESET = "robust"
 
 
-def transfer_options(**changes) -> JumpOptions:
-    """JumpOptions with :data:`TRANSFER_DEFAULTS` (and ``changes``) for plans that must run on
-    the 3D robot in MuJoCo."""
-    return JumpOptions(**{**TRANSFER_DEFAULTS, **changes})
+def preset_options(name: str, **changes) -> JumpOptions:
+    """The options of the preset ``name`` (with ``changes``); a ParameterError names the presets."""
+    if name not in PRESETS:
+        raise ParameterError(f"unknown jump option preset {name!r}; presets: {', '.join(PRESETS)}")
+    return PRESETS[name].options(**changes)
+
+
+def paper_options(**changes) -> JumpOptions:
+    """The paper's formulation (preset "paper")."""
+    return preset_options("paper", **changes)
+
+
+def box_options(**changes) -> JumpOptions:
+    """The paper's bounding box with margins (preset "box")."""
+    return preset_options("box", **changes)
+
+
+def options_changes(options: JumpOptions) -> dict[str, Any]:
+    """The fields of ``options`` that differ from the defaults, as plain JSON types (what a
+    ``summary.json`` records; :func:`options_from_dict` reads it back)."""
+    default = JumpOptions()
+    out: dict[str, Any] = {}
+    for f in fields(JumpOptions):
+        v = getattr(options, f.name)
+        if v == getattr(default, f.name):
+            continue
+        if isinstance(v, CostWeights):
+            out[f.name] = {w.name: getattr(v, w.name) for w in fields(CostWeights)
+                           if getattr(v, w.name) != getattr(default.weights, w.name)}
+        elif isinstance(v, tuple):
+            out[f.name] = [list(x) if isinstance(x, tuple) else x for x in v]
+        else:
+            out[f.name] = str(v) if isinstance(v, StrEnum) else v
+    return out
 
 
 def options_from_dict(raw: Mapping[str, Any]) -> JumpOptions:
