@@ -193,7 +193,7 @@ class JumpOptions:
     geometry: Geometry = Geometry.PARTS
     swing_clearance_m: float = 0.01
     stance_force_min_n: float = 10.0
-    constrained_friction: bool = False
+    constrained_friction: bool = True
     min_knee_height_m: float = 0.10
     landing_knee_height_m: float = 0.12
     delta_max_m: float = 0.0005
@@ -264,7 +264,7 @@ class JumpOptions:
 PAPER_CHANGES = {"intervals": (8, 12, 14, 10), "clearance_m": 0.02, "d_min_feet_m": 0.0, "torque_margin": 0.0,
                  "pitch_touchdown_max_rad": math.inf, "pitch_takeoff_max_rad": math.inf, "min_trunk_height_m": 0.0,
                  "rolling_foot": False, "geometry": Geometry.BOX, "swing_clearance_m": 0.0,
-                 "stance_force_min_n": 0.0, "min_knee_height_m": 0.0, "landing_knee_height_m": 0.0,
+                 "stance_force_min_n": 0.0, "constrained_friction": False, "min_knee_height_m": 0.0, "landing_knee_height_m": 0.0,
                  "continuation": False, "weights": CostWeights(qd=1e-3)}
 """The paper's formulation as published, as changes to the default options."""
 BOX_CHANGES = {**PAPER_CHANGES, "torque_margin": 0.12, "d_min_feet_m": 0.04, "pitch_touchdown_max_rad": 0.17,
@@ -289,7 +289,8 @@ class Preset:
 
 PRESETS = {p.name: p for p in (
     Preset("robust", "the default: the set that jumps best on the 3D robot in MuJoCo (every part kept "
-           "from each bar, torque margin, pitch and knee limits, rolling foot)", {}),
+           "from each bar, torque margin, pitch and knee limits, rolling foot, friction cone on the "
+           "constrained forces)", {}),
     Preset("paper", "the paper's formulation as published (one bounding box, no margins beyond d_min)",
            PAPER_CHANGES),
     Preset("box", "the paper's bounding box with a torque margin, a sill margin and pitch and trunk limits "
