@@ -49,9 +49,30 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _walk(args) -> int:
-    from jumpnav.runs.walk_sim import constant_command, random_commands, simulate_walk
-    from jumpnav.control.walking import CommandLimits, VelocityCommand
+    """Check the flags, walk in MuJoCo, then summarize, write the asked-for outputs and report."""
+    from jumpnav.runs.walk_sim import simulate_walk
 
+    _check_args(args)
+    params = robot_params(args)
+    command, cmd_desc = _command(args)
+    frames, frame_cb = _video_frames(args)
+    if not args.json:
+        info(f"walking {args.duration:g} s ({cmd_desc}), payload {params.payload.mass_kg:g} kg ...")
+    wall0 = time.perf_counter()
+    log = simulate_walk(params, command, args.duration, start="lying" if args.lying else "stand",
+                        stand_first_s=2.5 if args.lying else 0.5, frame_cb=frame_cb)
+    wall = time.perf_counter() - wall0
+    result = _summary(log, wall, params.payload.mass_kg, cmd_desc)
+    _write_outputs(args, log, result, frames)
+    if args.json:
+        emit_json(result)
+    else:
+        _print_report(log, result, wall)
+    return 0 if log.fall is None else 1
+
+
+def _check_args(args) -> None:
+    """Refuse bad flags before anything runs (``--no-plot`` clears ``args.plot``)."""
     if args.duration > MAX_DURATION_S:
         raise ParameterError(f"--duration {args.duration:g} s is longer than the {MAX_DURATION_S:g} s allowed")
     if args.video is not None and args.video.suffix.lower() != ".gif":
@@ -67,40 +88,48 @@ def _walk(args) -> int:
         why = renderer_available()
         if why is not None:
             raise ParameterError(f"--video needs an offscreen renderer, none available here: {why}")
-    params = robot_params(args)
+
+
+def _command(args):
+    """(command function, description): seeded random commands, or the constant command of
+    --vx/--vy/--yaw-rate clipped to the command limits (each clip reported as a warning)."""
+    from jumpnav.control.walking import CommandLimits, VelocityCommand
+    from jumpnav.runs.walk_sim import constant_command, random_commands
+
     if args.random:
-        command = random_commands(args.seed, duration_s=args.duration)
-        cmd_desc = f"random commands, seed {args.seed}"
-    else:
-        cmd, msgs = CommandLimits().clip(VelocityCommand(args.vx, args.vy, args.yaw_rate))
-        for m in msgs:
-            info(f"jumpnav: warning: {m}")
-        command = constant_command(cmd)
-        cmd_desc = f"vx {cmd.vx:g} m/s, vy {cmd.vy:g} m/s, yaw rate {cmd.yaw_rate:g} rad/s"
+        return random_commands(args.seed, duration_s=args.duration), f"random commands, seed {args.seed}"
+    cmd, msgs = CommandLimits().clip(VelocityCommand(args.vx, args.vy, args.yaw_rate))
+    for m in msgs:
+        info(f"jumpnav: warning: {m}")
+    return constant_command(cmd), f"vx {cmd.vx:g} m/s, vy {cmd.vy:g} m/s, yaw rate {cmd.yaw_rate:g} rad/s"
 
-    frames, frame_cb = [], None
-    if args.video is not None:
-        from jumpnav.sim.render import OffscreenRenderer
-        state = {"next": 0.0, "renderer": None}
 
-        def frame_cb(model, data, t):
-            if state["renderer"] is None:
-                state["renderer"] = OffscreenRenderer(model)
-            if t >= state["next"]:
-                frames.append(state["renderer"].render(data))
-                state["next"] += 1.0 / VIDEO_FPS
+def _video_frames(args):
+    """(frames, frame_cb): with --video, a callback that renders a frame into ``frames`` at
+    VIDEO_FPS of simulated time (the renderer made on the first call); else ([], None)."""
+    frames = []
+    if args.video is None:
+        return frames, None
+    from jumpnav.sim.render import OffscreenRenderer
+    state = {"next": 0.0, "renderer": None}
 
-    if not args.json:
-        info(f"walking {args.duration:g} s ({cmd_desc}), payload {params.payload.mass_kg:g} kg ...")
-    wall0 = time.perf_counter()
-    log = simulate_walk(params, command, args.duration, start="lying" if args.lying else "stand",
-                        stand_first_s=2.5 if args.lying else 0.5, frame_cb=frame_cb)
-    wall = time.perf_counter() - wall0
+    def frame_cb(model, data, t):
+        if state["renderer"] is None:
+            state["renderer"] = OffscreenRenderer(model)
+        if t >= state["next"]:
+            frames.append(state["renderer"].render(data))
+            state["next"] += 1.0 / VIDEO_FPS
+    return frames, frame_cb
+
+
+def _summary(log, wall: float, payload_kg: float, cmd_desc: str) -> dict:
+    """The run's summary: RMS tracking errors after STEADY_AFTER_S (NaN -> None for a shorter
+    run), falls, slips, times, MPC solve statistics, payload and command."""
     if log.t.size and log.t[-1] >= STEADY_AFTER_S:
         err = log.rms_errors(STEADY_AFTER_S)
     else:
         err = {"vx_rms_error": math.nan, "vy_rms_error": math.nan, "yaw_rate_rms_error": math.nan}
-    result = {
+    return {
         **{k: _num(v) for k, v in err.items()},
         "falls": int(log.fall is not None),
         "foot_slips": int(log.foot_slips),
@@ -113,30 +142,35 @@ def _walk(args) -> int:
         "mpc_solve_median_ms": _num(1e3 * float(np.median(log.solve_times_s))) if log.solve_times_s else None,
         "mpc_build_median_ms": _num(1e3 * float(np.median(log.build_times_s))) if log.build_times_s else None,
         "mpc_failures": log.solve_failures,
-        "payload_kg": params.payload.mass_kg,
+        "payload_kg": payload_kg,
         "command": cmd_desc,
     }
+
+
+def _write_outputs(args, log, result: dict, frames: list) -> None:
+    """Write the plot and the GIF when asked for (and there is something to show), adding their
+    paths to ``result``."""
     if args.plot is not None and log.t.size:
-        _plot(log, args.plot, cmd_desc, result)
+        _plot(log, args.plot, result["command"], result)
         result["plot"] = str(args.plot)
     if args.video is not None and frames:
         import imageio.v2 as iio
         iio.mimsave(args.video, frames, duration=1.0 / VIDEO_FPS, loop=0)
         result["video"] = str(args.video)
-    if args.json:
-        emit_json(result)
-    else:
-        print(f"vx RMS error {result['vx_rms_error']} m/s, vy {result['vy_rms_error']} m/s, "
-              f"yaw rate {result['yaw_rate_rms_error']} rad/s (after {STEADY_AFTER_S:g} s)")
-        print(f"falls {result['falls']}" + (f" ({log.fall} at {log.fall_time_s:.2f} s)" if log.fall else "")
-              + f", foot slips {result['foot_slips']}")
-        print(f"simulated {result['sim_time_s']:.2f} s in {wall:.2f} s wall ({result['real_time_factor']}x real time); "
-              f"MPC median solve {result['mpc_solve_median_ms']} ms, build {result['mpc_build_median_ms']} ms")
-        if "plot" in result:
-            print(f"plot: {result['plot']}")
-        if "video" in result:
-            print(f"video: {result['video']}")
-    return 0 if log.fall is None else 1
+
+
+def _print_report(log, result: dict, wall: float) -> None:
+    """The summary as text: tracking errors, falls and slips, times and MPC solve times."""
+    print(f"vx RMS error {result['vx_rms_error']} m/s, vy {result['vy_rms_error']} m/s, "
+          f"yaw rate {result['yaw_rate_rms_error']} rad/s (after {STEADY_AFTER_S:g} s)")
+    print(f"falls {result['falls']}" + (f" ({log.fall} at {log.fall_time_s:.2f} s)" if log.fall else "")
+          + f", foot slips {result['foot_slips']}")
+    print(f"simulated {result['sim_time_s']:.2f} s in {wall:.2f} s wall ({result['real_time_factor']}x real time); "
+          f"MPC median solve {result['mpc_solve_median_ms']} ms, build {result['mpc_build_median_ms']} ms")
+    if "plot" in result:
+        print(f"plot: {result['plot']}")
+    if "video" in result:
+        print(f"video: {result['video']}")
 
 
 def _num(v: float):

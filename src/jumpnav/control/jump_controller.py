@@ -19,7 +19,7 @@
 * Additions to eq. 18 in the rear-feet phase: trunk-pitch feedback on the back hips and
   trunk-height feedback through the rear legs' Jacobians (``JumpGains``).
 
-The whole timeline (crouch, jump, stand) is built once in :meth:`JumpController.start`,
+The whole timeline (crouch, jump, stand) is built once in :meth:`JumpController.reset`,
 as arrays on the 1 kHz grid, so :meth:`JumpController.compute` is an index and one PD line.
 
 Usage inside any MuJoCo loop (the robot standing at the take-off point, yaw aligned)::
@@ -122,6 +122,36 @@ class JumpTimeline:
     pd_delay_steps: int
 
 
+@dataclass(frozen=True)
+class _Segment:
+    """A stretch of the controller's timeline, one row per control tick: (n, 12) desired joint
+    angles, speeds, feed-forward torques and PD gains; (n,) stage (index into :data:`STAGES`)
+    and the trunk's planned pitch, height and their rates (the rear-feet phase's feedback
+    targets; zero outside the plan)."""
+
+    q: np.ndarray
+    qd: np.ndarray
+    ff: np.ndarray
+    kp: np.ndarray
+    kd: np.ndarray
+    stage: np.ndarray
+    pitch: np.ndarray
+    pitch_rate: np.ndarray
+    height: np.ndarray
+    height_rate: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.q)
+
+    @classmethod
+    def joint_space(cls, q: np.ndarray, qd: np.ndarray, ff: np.ndarray, kp: np.ndarray, kd: np.ndarray,
+                    stage: int) -> "_Segment":
+        """A segment off the plan: one stage throughout, no trunk targets."""
+        n = len(q)
+        return cls(q=q, qd=qd, ff=ff, kp=kp, kd=kd, stage=np.full(n, stage), pitch=np.zeros(n),
+                   pitch_rate=np.zeros(n), height=np.zeros(n), height_rate=np.zeros(n))
+
+
 class JumpController:
     """Plays one jump: crouch, the four phases of the reference, then a stand hold.
 
@@ -153,7 +183,7 @@ class JumpController:
         self._walk_model = None
         self._balancing = False
         self.touchdown_s: float | None = None
-        """Time from :meth:`start` of the touchdown the "balance" landing detected [s] (None before)."""
+        """Time from :meth:`reset` (its t0_s) of the touchdown the "balance" landing detected [s] (None before)."""
         self._t0: float | None = None
         self._last_k = 0
         self._jump_arrays()
@@ -169,7 +199,7 @@ class JumpController:
         if g.landing_mode != "plan":
             n_j = int(np.flatnonzero(self._jump_stage == 4)[0]) + max(int(round(g.landing_s / dt_s)), 1)
         self.timeline_duration_s = (n_c + n_s + n_j + n_b - 1) * self.dt_s
-        """Time from :meth:`start` until the stand pose is reached and held [s]."""
+        """Time from :meth:`reset` (its t0_s) until the stand pose is reached and held [s]."""
 
     # ---- the jump part of the timeline, independent of the starting pose ---------
     def _jump_arrays(self) -> None:
@@ -267,89 +297,106 @@ class JumpController:
         self._ff_stand = self._pose_statics(self.params.standing_height_m(), 0.0, q_stand)
 
     def _build_timeline(self, q_stand: np.ndarray) -> None:
+        """The whole timeline on the control grid, from the standing pose ``q_stand`` and back
+        to it: the crouch, the jump (its landing replaced by a damped move to ``q_stand``
+        unless landing_mode is "plan"), the blend to the stand; then the window in which a
+        touchdown is accepted and the jump's start and end times."""
         g, dt = self.gains, self.dt_s
-        kp_stand, kd_stand = _gain_rows(g.stand, g.abad_kp, g.abad_kd)
-        self._kp_stand, self._kd_stand = kp_stand, kd_stand
-        kp_1, kd_1 = _gain_rows(g.all_feet, g.abad_kp, g.abad_kd)
-        # crouch: smooth move to the first pose, feed-forward faded in, then a settle with
-        # the gains blended to the phase-1 gains
-        n_c = int(round(g.crouch_s / dt))
-        n_s = int(round(g.settle_s / dt))
-        s_move = _smoothstep(np.arange(n_c) / max(n_c, 1))[:, None]
-        # the crouch holds the first pose with the torques that keep it still (the plan's
-        # first torque already pushes off); the plan's feed-forward starts with the jump
-        q0, ff0 = self._jump_q[0], self._static_ff
-        c_q = np.vstack([q_stand + s_move * (q0 - q_stand), np.tile(q0, (n_s, 1))])
-        ds = _smoothstep_rate(np.arange(n_c) / max(n_c, 1), max(n_c, 1) * dt)
-        c_qd = np.vstack([ds[:, None] * (q0 - q_stand), np.tile(self._jump_qd[0], (n_s, 1))])
-        c_ff = np.vstack([s_move * ff0, np.tile(ff0, (n_s, 1))])
-        s_gain = _smoothstep(np.arange(n_s) / max(n_s, 1))[:, None]
-        c_kp = np.vstack([np.tile(kp_stand, (n_c, 1)), kp_stand + s_gain * (kp_1 - kp_stand)])
-        c_kd = np.vstack([np.tile(kd_stand, (n_c, 1)), kd_stand + s_gain * (kd_1 - kd_stand)])
-        # the jump: the plan's phases; with landing_mode "absorb" the plan stops at touchdown
-        # and the landing is a damped move from the touchdown pose to the standing pose
-        j_q, j_qd, j_ff = self._jump_q, self._jump_qd, self._jump_ff
-        j_kp, j_kd, j_st = self._jump_kp, self._jump_kd, self._jump_stage
-        j_p, j_pr = self._jump_pitch, self._jump_pitch_rate
-        j_z, j_zr = self._jump_height, self._jump_height_rate
+        self._kp_stand, self._kd_stand = _gain_rows(g.stand, g.abad_kp, g.abad_kd)
+        crouch = self._crouch_segment(q_stand)
+        jump = self._jump_segment()
         if g.landing_mode != "plan":
-            k4 = int(np.flatnonzero(j_st == 4)[0])
-            n_l = max(int(round(g.landing_s / dt)), 1)
-            u_l = np.arange(n_l) / n_l
-            s_l = _smoothstep(u_l)[:, None]
-            lin = u_l[:, None]
-            q_td = j_q[k4]
-            kp_a, kd_a = _gain_rows(g.landing_start, g.abad_kp, g.abad_kd)
-            kp_b, kd_b = _gain_rows(g.landing_end, g.abad_kp, g.abad_kd)
-            l_q = q_td + s_l * (q_stand - q_td)
-            l_qd = _smoothstep_rate(u_l, n_l * dt)[:, None] * (q_stand - q_td)
-            l_ff = (1 - lin) * j_ff[k4] + lin * self._static_ff
-            j_q = np.vstack([j_q[:k4], l_q])
-            j_qd = np.vstack([j_qd[:k4], l_qd])
-            j_ff = np.vstack([j_ff[:k4], l_ff])
-            j_kp = np.vstack([j_kp[:k4], kp_a + lin * (kp_b - kp_a)])
-            j_kd = np.vstack([j_kd[:k4], kd_a + lin * (kd_b - kd_a)])
-            j_st = np.concatenate([j_st[:k4], np.full(n_l, 4)])
-            j_p = np.concatenate([j_p[:k4], np.zeros(n_l)])
-            j_pr = np.concatenate([j_pr[:k4], np.zeros(n_l)])
-            j_z = np.concatenate([j_z[:k4], np.zeros(n_l)])
-            j_zr = np.concatenate([j_zr[:k4], np.zeros(n_l)])
-        # stand: from the last pose back to the standing pose, feed-forward blended to the
-        # static torques of the standing pose, gains blended to the stand gains
-        n_b = max(int(round(g.stand_blend_s / dt)), 1)
-        u_b = np.arange(1, n_b + 1) / n_b
-        s_b = _smoothstep(u_b)[:, None]
-        qe, ffe = j_q[-1], j_ff[-1]
-        kpe, kde = j_kp[-1], j_kd[-1]
-        b_q = qe + s_b * (q_stand - qe)
-        b_qd = _smoothstep_rate(u_b, n_b * dt)[:, None] * (q_stand - qe)
-        b_ff = ffe + s_b * (self._static_ff - ffe)
-        b_kp = kpe + s_b * (kp_stand - kpe)
-        b_kd = kde + s_b * (kd_stand - kde)
-        self._q = np.vstack([c_q, j_q, b_q])
-        self._qd = np.vstack([c_qd, j_qd, b_qd])
-        self._ff = np.vstack([c_ff, j_ff, b_ff])
-        self._kp = np.vstack([c_kp, j_kp, b_kp])
-        self._kd = np.vstack([c_kd, j_kd, b_kd])
-        n_j = len(j_q)
-        self._stage = np.concatenate([np.zeros(n_c + n_s, int), j_st, np.full(n_b, 5)])
-        self._pitch = np.concatenate([np.zeros(n_c + n_s), j_p, np.zeros(n_b)])
-        self._pitch_rate = np.concatenate([np.zeros(n_c + n_s), j_pr, np.zeros(n_b)])
+            jump = self._absorb_landing(jump, q_stand)
+        stand = self._stand_segment(jump, q_stand)
+        parts = (crouch, jump, stand)
+        self._q, self._qd, self._ff, self._kp, self._kd = (
+            np.vstack([getattr(p, name) for p in parts]) for name in ("q", "qd", "ff", "kp", "kd"))
+        self._stage, self._pitch, self._pitch_rate, self._height, self._height_rate = (
+            np.concatenate([getattr(p, name) for p in parts])
+            for name in ("stage", "pitch", "pitch_rate", "height", "height_rate"))
         self._pitch_on = (self._stage == 2) & (g.pitch_kp > 0 or g.pitch_kd > 0)
-        self._height = np.concatenate([np.zeros(n_c + n_s), j_z, np.zeros(n_b)])
-        self._height_rate = np.concatenate([np.zeros(n_c + n_s), j_zr, np.zeros(n_b)])
         self._height_on = (self._stage == 2) & (g.height_kp > 0 or g.height_kd > 0)
         k3 = np.flatnonzero(self._stage == 3)
         k4 = np.flatnonzero(self._stage == 4)
         n_flight = (k4[0] - k3[0]) if (k3.size and k4.size) else 0
         self._k_touchdown_min = (k3[0] + int(g.touchdown_after * n_flight)) if k3.size else len(self._stage)
         self._k_touchdown_max = (k4[0] + int(round(g.touchdown_wait_s / dt))) if k4.size else len(self._stage)
-        self.jump_start_s = (n_c + n_s) * dt
-        """Time from :meth:`start` to the first sample of the trajectory [s]."""
-        self.jump_end_s = (n_c + n_s + n_j - 1) * dt
-        """Time from :meth:`start` to the last sample of the trajectory [s]."""
+        self.jump_start_s = len(crouch) * dt
+        """Time from :meth:`reset` (its t0_s) to the first sample of the trajectory [s]."""
+        self.jump_end_s = (len(crouch) + len(jump) - 1) * dt
+        """Time from :meth:`reset` (its t0_s) to the last sample of the trajectory [s]."""
         self.duration_s = (len(self._stage) - 1) * dt
-        """Time from :meth:`start` until the stand pose is reached and held [s]."""
+        """Time from :meth:`reset` (its t0_s) until the stand pose is reached and held [s]."""
+
+    def _crouch_segment(self, q_stand: np.ndarray) -> _Segment:
+        """Crouch: a smooth move from ``q_stand`` to the first pose with the static torques that
+        hold it (the plan's first torque already pushes off; the plan's feed-forward starts with
+        the jump) faded in, then a settle there with the gains blended to the phase-1 gains."""
+        g, dt = self.gains, self.dt_s
+        kp_stand, kd_stand = self._kp_stand, self._kd_stand
+        kp_1, kd_1 = _gain_rows(g.all_feet, g.abad_kp, g.abad_kd)
+        n_c = int(round(g.crouch_s / dt))
+        n_s = int(round(g.settle_s / dt))
+        s_move = _smoothstep(np.arange(n_c) / max(n_c, 1))[:, None]
+        q0, ff0 = self._jump_q[0], self._static_ff
+        ds = _smoothstep_rate(np.arange(n_c) / max(n_c, 1), max(n_c, 1) * dt)
+        s_gain = _smoothstep(np.arange(n_s) / max(n_s, 1))[:, None]
+        return _Segment.joint_space(
+            q=np.vstack([q_stand + s_move * (q0 - q_stand), np.tile(q0, (n_s, 1))]),
+            qd=np.vstack([ds[:, None] * (q0 - q_stand), np.tile(self._jump_qd[0], (n_s, 1))]),
+            ff=np.vstack([s_move * ff0, np.tile(ff0, (n_s, 1))]),
+            kp=np.vstack([np.tile(kp_stand, (n_c, 1)), kp_stand + s_gain * (kp_1 - kp_stand)]),
+            kd=np.vstack([np.tile(kd_stand, (n_c, 1)), kd_stand + s_gain * (kd_1 - kd_stand)]),
+            stage=0)
+
+    def _jump_segment(self) -> _Segment:
+        """The plan's four phases as built by :meth:`_jump_arrays` (independent of the pose)."""
+        return _Segment(q=self._jump_q, qd=self._jump_qd, ff=self._jump_ff, kp=self._jump_kp, kd=self._jump_kd,
+                        stage=self._jump_stage, pitch=self._jump_pitch, pitch_rate=self._jump_pitch_rate,
+                        height=self._jump_height, height_rate=self._jump_height_rate)
+
+    def _absorb_landing(self, jump: _Segment, q_stand: np.ndarray) -> _Segment:
+        """The jump cut at the planned touchdown and followed by a landing_s damped move from the
+        touchdown pose to ``q_stand``: feed-forward from the touchdown's to the static torques,
+        gains from the landing-start to the landing-end gains (no trunk feedback)."""
+        g, dt = self.gains, self.dt_s
+        k4 = int(np.flatnonzero(jump.stage == 4)[0])
+        n_l = max(int(round(g.landing_s / dt)), 1)
+        u_l = np.arange(n_l) / n_l
+        s_l = _smoothstep(u_l)[:, None]
+        lin = u_l[:, None]
+        q_td = jump.q[k4]
+        kp_a, kd_a = _gain_rows(g.landing_start, g.abad_kp, g.abad_kd)
+        kp_b, kd_b = _gain_rows(g.landing_end, g.abad_kp, g.abad_kd)
+        landing = _Segment.joint_space(
+            q=q_td + s_l * (q_stand - q_td),
+            qd=_smoothstep_rate(u_l, n_l * dt)[:, None] * (q_stand - q_td),
+            ff=(1 - lin) * jump.ff[k4] + lin * self._static_ff,
+            kp=kp_a + lin * (kp_b - kp_a), kd=kd_a + lin * (kd_b - kd_a), stage=4)
+        return _Segment(
+            q=np.vstack([jump.q[:k4], landing.q]), qd=np.vstack([jump.qd[:k4], landing.qd]),
+            ff=np.vstack([jump.ff[:k4], landing.ff]), kp=np.vstack([jump.kp[:k4], landing.kp]),
+            kd=np.vstack([jump.kd[:k4], landing.kd]), stage=np.concatenate([jump.stage[:k4], landing.stage]),
+            pitch=np.concatenate([jump.pitch[:k4], landing.pitch]),
+            pitch_rate=np.concatenate([jump.pitch_rate[:k4], landing.pitch_rate]),
+            height=np.concatenate([jump.height[:k4], landing.height]),
+            height_rate=np.concatenate([jump.height_rate[:k4], landing.height_rate]))
+
+    def _stand_segment(self, jump: _Segment, q_stand: np.ndarray) -> _Segment:
+        """Stand: from the jump's last pose back to ``q_stand`` over stand_blend_s, feed-forward
+        blended to the static torques of the standing pose, gains to the stand gains."""
+        g, dt = self.gains, self.dt_s
+        n_b = max(int(round(g.stand_blend_s / dt)), 1)
+        u_b = np.arange(1, n_b + 1) / n_b
+        s_b = _smoothstep(u_b)[:, None]
+        qe, ffe = jump.q[-1], jump.ff[-1]
+        kpe, kde = jump.kp[-1], jump.kd[-1]
+        return _Segment.joint_space(
+            q=qe + s_b * (q_stand - qe),
+            qd=_smoothstep_rate(u_b, n_b * dt)[:, None] * (q_stand - qe),
+            ff=ffe + s_b * (self._static_ff - ffe),
+            kp=kpe + s_b * (self._kp_stand - kpe), kd=kde + s_b * (self._kd_stand - kde),
+            stage=5)
 
     # ---- running -------------------------------------------------------------------
     def _index(self, t_s: float) -> int:

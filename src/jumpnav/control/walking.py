@@ -169,6 +169,30 @@ class BodyState:
     qd: np.ndarray  # (4, 3)
 
 
+@dataclass(frozen=True)
+class _GaitTick:
+    """Where the gait is at one control tick: its MPC step, whether this tick starts it, each
+    leg's swing progress (0..1; negative in stance), the swinging legs, and the swing and stance
+    durations of the gait [s] (swing 0 for the standing gait)."""
+
+    step: int
+    new_step: bool
+    swing_phase: np.ndarray  # (4,)
+    swinging: np.ndarray     # (4,) bool
+    swing_s: float
+    stance_s: float
+
+
+@dataclass(frozen=True)
+class _Feet:
+    """The four feet now: positions in the body frame and in the world [m], velocities relative
+    to the body, in the body frame [m/s] (rows FL FR RL RR)."""
+
+    body: np.ndarray
+    world: np.ndarray
+    v_body: np.ndarray
+
+
 def _cross_rows(w: np.ndarray, p: np.ndarray) -> np.ndarray:
     """w x p for one vector w and rows p (n, 3)."""
     w0, w1, w2 = w.tolist()
@@ -436,12 +460,31 @@ class WalkingController:
         self._cmd_filt += np.clip(target - self._cmd_filt, -lim, lim)
 
     def _locomotion_torques(self, x: BodyState, t: float, dt: float, cmd: VelocityCommand) -> np.ndarray:
+        """Trot or balance stand: the gait's MPC step (switching stand <-> walk at step
+        boundaries), the body's reference motion, the swing footholds, a new MPC solve on each
+        step's first tick, then the legs' forces as joint torques (plus joint damping)."""
+        gait = self._gait_tick(x, t)
+        v_world = self._walk_reference(x, dt, cmd) if self._mode == "walk" else self._stand_velocity(x)
+        yaw_rate = self._cmd_filt[2] if self._mode == "walk" else 0.0
+        feet_b, J, v_b = self.four.kinematics(x.q, x.qd)
+        feet = _Feet(body=feet_b, world=x.p_origin + feet_b @ x.R.T, v_body=v_b)
+        self._update_footholds(x, gait, feet, v_world, yaw_rate)
+        if gait.new_step:
+            self._mpc_step = gait.step
+            self._solve_mpc(x, gait.step, v_world, yaw_rate, feet.world)
+        f_leg = self._leg_forces(x, gait, feet)
+        tau = np.einsum("lji,lj->li", J, f_leg) - self.s.joint_kd * x.qd
+        return tau.ravel()
+
+    def _gait_tick(self, x: BodyState, t: float) -> _GaitTick:
+        """Where the gait is at ``t``. On the first tick of an MPC step (after the first) a stand
+        asked to walk, or to turn further than the turn tolerance allows, starts the trot, and a
+        trot at a half cycle that is ready to stand stops; either restarts the gait at step 0."""
         s = self.s
         n_seg = self._gait.segments
         step_f = (t - self._gait_t0) / s.mpc.dt_s
         step = int(math.floor(step_f + 1e-9))
         new_step = step != self._mpc_step
-        # mode logic at MPC step boundaries
         if new_step and step > 0:
             if self._mode == "stand" and self._requested == "walk":
                 self._enter_walk(x, t)
@@ -453,82 +496,91 @@ class WalkingController:
             elif self._mode == "walk" and step % (n_seg // 2) == 0 and self._ready_to_stand(x):
                 self._enter_stand(x, t)
                 step, step_f, new_step = 0, 0.0, True
-        # command
-        if self._mode == "walk":
-            if self._requested == "walk":
-                target = cmd.as_array()
-            else:
-                target = np.zeros(3)
-                if self._stop_yaw is not None:
-                    err = self._stop_yaw - self._yaw_unwrapped
-                    target[2] = float(np.clip(s.turn_gain * err, -1.0, 1.0))
-            self._filter_command(target, dt)
-            v_world = rz(self._yaw_unwrapped) @ np.array([self._cmd_filt[0], self._cmd_filt[1], 0.0])
-            self._p_des += v_world[:2] * dt
-            lead = self._p_des - x.p_com[:2]
-            nl = np.linalg.norm(lead)
-            if nl > s.position_lead_max_m:
-                self._p_des = x.p_com[:2] + lead * (s.position_lead_max_m / nl)
-            self._yaw_des += self._cmd_filt[2] * dt
-            self._yaw_des = self._yaw_unwrapped + float(np.clip(self._yaw_des - self._yaw_unwrapped,
-                                                                -s.yaw_lead_max_rad, s.yaw_lead_max_rad))
-        else:
-            v_world = np.zeros(3)
-            if self._catch_target:
-                # caught with a target (see catch): the reference moves from the body to the target
-                # at a speed that falls with the distance, so the velocity cost does not hold the
-                # body back (with a still reference the MPC creeps there over seconds)
-                err = self._p_des - x.p_com[:2]
-                v = CATCH_GAIN_PER_S * err
-                n = float(np.hypot(*v))
-                if n > CATCH_SPEED_M_S:
-                    v *= CATCH_SPEED_M_S / n
-                v_world = np.array([v[0], v[1], 0.0])
-        yaw_rate = self._cmd_filt[2] if self._mode == "walk" else 0.0
         sub = min(max(step_f - step, 0.0), 1.0)
         swing_phase = self._gait.swing_phase(step, sub)
-        swinging = swing_phase >= 0
-        feet_b, J, v_b = self.four.kinematics(x.q, x.qd)
-        feet_w = x.p_origin + feet_b @ x.R.T
-        # footholds of swinging legs (hip predicted at touchdown + Raibert offset)
-        swing_s = s.mpc.dt_s * (n_seg - self._gait.durations[0]) if self._gait is self.trot else 0.0
-        stance_s = s.mpc.dt_s * self._gait.durations[0]
+        return _GaitTick(step=step, new_step=new_step, swing_phase=swing_phase, swinging=swing_phase >= 0,
+                         swing_s=s.mpc.dt_s * (n_seg - self._gait.durations[0]) if self._gait is self.trot else 0.0,
+                         stance_s=s.mpc.dt_s * self._gait.durations[0])
+
+    def _walk_reference(self, x: BodyState, dt: float, cmd: VelocityCommand) -> np.ndarray:
+        """Move the walking reference: filter the command (or, once a stand is requested, zero
+        speed and a turn toward the stop yaw), advance the position and yaw targets, keep them
+        within their leads of the body; returns the reference velocity (world) [m/s]."""
+        s = self.s
+        if self._requested == "walk":
+            target = cmd.as_array()
+        else:
+            target = np.zeros(3)
+            if self._stop_yaw is not None:
+                err = self._stop_yaw - self._yaw_unwrapped
+                target[2] = float(np.clip(s.turn_gain * err, -1.0, 1.0))
+        self._filter_command(target, dt)
+        v_world = rz(self._yaw_unwrapped) @ np.array([self._cmd_filt[0], self._cmd_filt[1], 0.0])
+        self._p_des += v_world[:2] * dt
+        lead = self._p_des - x.p_com[:2]
+        nl = np.linalg.norm(lead)
+        if nl > s.position_lead_max_m:
+            self._p_des = x.p_com[:2] + lead * (s.position_lead_max_m / nl)
+        self._yaw_des += self._cmd_filt[2] * dt
+        self._yaw_des = self._yaw_unwrapped + float(np.clip(self._yaw_des - self._yaw_unwrapped,
+                                                            -s.yaw_lead_max_rad, s.yaw_lead_max_rad))
+        return v_world
+
+    def _stand_velocity(self, x: BodyState) -> np.ndarray:
+        """The standing reference velocity (world) [m/s]: zero, or, caught with a target (see
+        :meth:`catch`), toward the target at a speed that falls with the distance, so the
+        velocity cost does not hold the body back (with a still reference the MPC creeps there
+        over seconds)."""
+        if not self._catch_target:
+            return np.zeros(3)
+        err = self._p_des - x.p_com[:2]
+        v = CATCH_GAIN_PER_S * err
+        n = float(np.hypot(*v))
+        if n > CATCH_SPEED_M_S:
+            v *= CATCH_SPEED_M_S / n
+        return np.array([v[0], v[1], 0.0])
+
+    def _update_footholds(self, x: BodyState, gait: _GaitTick, feet: _Feet, v_world: np.ndarray,
+                          yaw_rate: float) -> None:
+        """Footholds of the swinging legs: the hip predicted at touchdown plus the Raibert
+        offset. They move slowly, so they are refreshed at lift-off, at every MPC step and every
+        ``foothold_every_ticks`` between; a leg's swing starts where its foot lifted off."""
+        swinging = gait.swinging
         lifted = swinging & ~self._was_swing
-        self._swing_p0[lifted] = feet_w[lifted]
-        # footholds move slowly: refreshed at liftoff, at every MPC step and every few ticks between
+        self._swing_p0[lifted] = feet.world[lifted]
         self._foothold_ticks += 1
-        any_swing = bool(swinging.any())
-        if any_swing and (new_step or lifted.any() or self._foothold_ticks >= self.s.foothold_every_ticks):
+        if swinging.any() and (gait.new_step or lifted.any() or self._foothold_ticks >= self.s.foothold_every_ticks):
             self._foothold_ticks = 0
-            t_rem = (1.0 - swing_phase) * swing_s                           # (4,)
+            t_rem = (1.0 - gait.swing_phase) * gait.swing_s                  # (4,)
             yaw_td = self._yaw_unwrapped + yaw_rate * t_rem
             c, sn = np.cos(yaw_td), np.sin(yaw_td)
-            sh = self.shoulders_b @ rz(-yaw_rate * stance_s / 2).T - self.body.com_offset_m
+            sh = self.shoulders_b @ rz(-yaw_rate * gait.stance_s / 2).T - self.body.com_offset_m
             hip_td = x.p_com + np.outer(t_rem, v_world)
             hip_td[:, 0] += c * sh[:, 0] - sn * sh[:, 1]
             hip_td[:, 1] += sn * sh[:, 0] + c * sh[:, 1]
-            fh = raibert_footholds(hip_td, x.v_com, v_world, yaw_rate, stance_s, self.com_height_m, self.foot_z_m,
-                                   s.swing)
+            fh = raibert_footholds(hip_td, x.v_com, v_world, yaw_rate, gait.stance_s, self.com_height_m,
+                                   self.foot_z_m, self.s.swing)
             self._foothold[swinging] = fh[swinging]
         self._was_swing = swinging
-        if new_step:
-            self._mpc_step = step
-            self._solve_mpc(x, step, v_world, yaw_rate, feet_w)
-        RT = x.R.T
-        # stance: push with the MPC force, damp foot motion relative to the ground
+
+    def _leg_forces(self, x: BodyState, gait: _GaitTick, feet: _Feet) -> np.ndarray:
+        """(4, 3) foot forces in the body frame: a stance foot pushes with the MPC force and damps
+        its motion relative to the ground; a swing foot follows its swing curve by PD."""
+        s = self.s
+        swinging = gait.swinging
         f_leg = -self._forces @ x.R                                          # rows: R^T (-f)
-        v_still_b = -(RT @ x.v_origin) - _cross_rows(x.omega_body, feet_b)
-        f_leg += s.stance_kd * (v_still_b - v_b)
-        if any_swing:
+        v_still_b = -(x.R.T @ x.v_origin) - _cross_rows(x.omega_body, feet.body)
+        f_leg += s.stance_kd * (v_still_b - feet.v_body)
+        if swinging.any():
             p_w, v_w = swing_points(self._swing_p0[swinging], self._foothold[swinging], s.swing.apex_m,
-                                    swing_phase[swinging], max(swing_s, 1e-3),
+                                    gait.swing_phase[swinging], max(gait.swing_s, 1e-3),
                                     s.swing.xy_fraction_at(math.hypot(self._cmd_filt[0], self._cmd_filt[1])),
                                     s.swing.touchdown_depth_m)
             p_des_b = (p_w - x.p_origin) @ x.R
             v_des_b = (v_w - x.v_origin) @ x.R - _cross_rows(x.omega_body, p_des_b)
-            f_leg[swinging] = self._kp_swing * (p_des_b - feet_b[swinging]) + s.swing.kd * (v_des_b - v_b[swinging])
-        tau = np.einsum("lji,lj->li", J, f_leg) - s.joint_kd * x.qd
-        return tau.ravel()
+            f_leg[swinging] = (self._kp_swing * (p_des_b - feet.body[swinging])
+                               + s.swing.kd * (v_des_b - feet.v_body[swinging]))
+        return f_leg
 
     def _ready_to_stand(self, x: BodyState) -> bool:
         if self._requested != "stand":

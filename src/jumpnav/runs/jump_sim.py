@@ -16,7 +16,7 @@ payload position, friction, motor strength, control latency, and the landing gro
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -238,10 +238,91 @@ def _min_bar_clearance(model, qpos_log: np.ndarray, robot_geoms, bars, near_x, e
     return float(best)
 
 
+@dataclass(frozen=True)
+class _JumpRun:
+    """One simulated jump, set up: the scene and its MuJoCo state, the controller, the stepping
+    loop, the standing pose and how many control steps stand still before (``n_stand``) and run
+    the controller (``n_ctrl``)."""
+
+    scene: WindowScene
+    data: mujoco.MjData
+    idx: RobotIndex
+    ctrl: JumpController
+    stepper: Stepper
+    q_home: np.ndarray
+    n_stand: int
+    n_ctrl: int
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        return self.scene.model
+
+    @property
+    def ctrl_t0_s(self) -> float:
+        """Simulated time at which the controller starts [s]."""
+        return self.n_stand * CONTROL_DT_S
+
+
+@dataclass(frozen=True)
+class _Trace:
+    """What the control loop records at every control step from the controller's start: time
+    [s], the controller's timeline index, qpos, the 12 joint speeds, commanded and applied
+    torques, whether a foot is on the ground; and the loop's wall-clock and CPU time [s]."""
+
+    t: np.ndarray
+    tick: np.ndarray
+    qpos: np.ndarray
+    qd: np.ndarray
+    tau_cmd: np.ndarray
+    tau: np.ndarray
+    foot_down: np.ndarray
+    wall_s: float = 0.0
+    cpu_s: float = 0.0
+
+    @classmethod
+    def empty(cls, n: int, nq: int) -> "_Trace":
+        return cls(t=np.zeros(n), tick=np.zeros(n, dtype=int), qpos=np.zeros((n, nq)), qd=np.zeros((n, 12)),
+                   tau_cmd=np.zeros((n, 12)), tau=np.zeros((n, 12)), foot_down=np.zeros(n, dtype=bool))
+
+
+@dataclass(frozen=True)
+class _Flight:
+    """Measured lift-off and touchdown from the trajectory's start [s] (None: not seen)."""
+
+    liftoff_s: float | None
+    touchdown_s: float | None
+
+
+@dataclass(frozen=True)
+class _Landing:
+    """The after-touchdown checks: largest |roll| and |pitch| [deg], standing still at the end,
+    and upright (both within UPRIGHT_LIMIT_DEG, still, no body part on the ground)."""
+
+    max_roll_deg: float
+    max_pitch_deg: float
+    still: bool
+    upright: bool
+
+
+@dataclass(frozen=True)
+class _Tracking:
+    """Tracking over the jump's stages: max joint error per joint name [rad], max trunk x, z
+    [m] and pitch [rad] error against the plan, and the torque-saturated fraction of steps."""
+
+    max_joint_error_rad: dict
+    max_base_error: dict
+    saturation_fraction: float
+
+
 def simulate_jump(params: RobotParams, reference: Trajectory, gains: JumpGains | None = None,
                   perturbation: JumpPerturbation | None = None, config: JumpSimConfig | None = None,
                   recorder=None, scene: WindowScene | None = None) -> tuple[JumpSimResult, JumpLog, WindowScene]:
     """Run one jump in MuJoCo and measure it.
+
+    The run is set up (:func:`_set_up`: scene, perturbation, robot at the take-off point,
+    controller, stepper), stepped (:func:`_control_loop`: ``config.stand_s`` of standing PD,
+    then the controller until ``config.after_s`` past its timeline), logged
+    (:func:`_jump_log`) and scored (:func:`_evaluate`).
 
     Args:
         params: the robot as simulated (its payload included); the reference was planned
@@ -262,7 +343,17 @@ def simulate_jump(params: RobotParams, reference: Trajectory, gains: JumpGains |
     gains = gains or JumpGains()
     pert = perturbation or JumpPerturbation()
     cfg = config or JumpSimConfig()
-    x0 = float(reference.q[0, 0])
+    run = _set_up(params, reference, gains, pert, cfg, scene)
+    trace = _control_loop(run, recorder)
+    log = _jump_log(run, trace)
+    result = _evaluate(params, reference, run, log, trace, pert)
+    return result, log, run.scene
+
+
+def _set_up(params: RobotParams, reference: Trajectory, gains: JumpGains, pert: JumpPerturbation,
+            cfg: JumpSimConfig, scene: WindowScene | None) -> _JumpRun:
+    """Build (or take) the scene, apply the perturbation, stand the robot in its home pose at
+    the trajectory's start x, and make the controller and the stepper (with the latency)."""
     if scene is None:
         scene = build_window_scene(params, reference.obstacles, window_width_m=cfg.window_width_m,
                                    ground_dz_m=pert.ground_dz_m, friction_cone=cfg.friction_cone)
@@ -273,7 +364,7 @@ def simulate_jump(params: RobotParams, reference: Trajectory, gains: JumpGains |
     _apply_perturbation(model, idx, pert)
     data = mujoco.MjData(model)
     qpos0 = home_qpos(params)
-    qpos0[0] = x0
+    qpos0[0] = float(reference.q[0, 0])
     data.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 7] = qpos0[:7]
     data.qpos[idx.qpos_adr] = qpos0[7:]
     mujoco.mj_forward(model, data)
@@ -282,76 +373,120 @@ def simulate_jump(params: RobotParams, reference: Trajectory, gains: JumpGains |
     kinds = ContactKinds(model, idx, scene.ground_geoms, scene.window_geoms)
     stepper = Stepper(model, data, idx, TorqueLimiter(params, strength=pert.strength), kinds,
                       latency_steps=int(round(pert.latency_s / model.opt.timestep)))
-    robot_geoms = [int(g) for g in idx.robot_geoms]
-    bars = [int(b) for b in scene.bar_geoms]
-    near_x = (float(reference.obstacles[:, 0].min()) - 0.45, float(reference.obstacles[:, 1].max()) + 0.45)
+    return _JumpRun(scene=scene, data=data, idx=idx, ctrl=ctrl, stepper=stepper, q_home=qpos0[7:].copy(),
+                    n_stand=int(round(cfg.stand_s / CONTROL_DT_S)),
+                    n_ctrl=int(round((ctrl.timeline_duration_s + cfg.after_s) / CONTROL_DT_S)) + 1)
 
-    n_stand = int(round(cfg.stand_s / CONTROL_DT_S))
-    n_ctrl = int(round((ctrl.timeline_duration_s + cfg.after_s) / CONTROL_DT_S)) + 1
-    q_home = qpos0[7:].copy()
-    qa, da = as_slice(idx.qpos_adr), as_slice(idx.dof_adr)
-    root_q = idx.root_qpos_adr
-    qpos_log = np.zeros((n_ctrl, model.nq))
-    t_log = np.zeros(n_ctrl)
-    k_log = np.zeros(n_ctrl, dtype=int)
-    tau_cmd_log = np.zeros((n_ctrl, 12))
-    tau_log = np.zeros((n_ctrl, 12))
-    qd_log = np.zeros((n_ctrl, 12))
-    foot_down = np.zeros(n_ctrl, dtype=bool)
+
+def _control_loop(run: _JumpRun, recorder) -> _Trace:
+    """Stand on the joint PD for ``n_stand`` steps, then hand over to the jump controller (reset
+    on its first step) for ``n_ctrl`` steps, recording every controller step and passing the
+    recorder its frames; the wall-clock and CPU time of the loop are measured."""
+    model, data, ctrl, stepper = run.model, run.data, run.ctrl, run.stepper
+    trace = _Trace.empty(run.n_ctrl, model.nq)
+    qa, da = as_slice(run.idx.qpos_adr), as_slice(run.idx.dof_adr)
     frame_every = None
     if recorder is not None:
         frame_every = max(1, int(round(1.0 / (recorder.fps * CONTROL_DT_S))))
     wall0 = time.perf_counter()
     cpu0 = time.process_time()
-    for k in range(n_stand + n_ctrl):
+    for k in range(run.n_stand + run.n_ctrl):
         t = data.time
         obs = stepper.observed()
-        i = k - n_stand
+        i = k - run.n_stand
         if i < 0:
-            tau_cmd = joint_pd(obs.qpos[qa], obs.qvel[da], q_home, 0.0, STAND_KP, STAND_KD)
+            tau_cmd = joint_pd(obs.qpos[qa], obs.qvel[da], run.q_home, 0.0, STAND_KP, STAND_KD)
         else:
             if i == 0:
-                ctrl.reset(data, t, q_stand=q_home)
+                ctrl.reset(data, t, q_stand=run.q_home)
             tau_cmd = ctrl.compute(obs, t)
         tau = stepper.tick(tau_cmd)
         if i >= 0:
-            t_log[i] = t
-            k_log[i] = ctrl.tick
-            qpos_log[i] = data.qpos
-            qd_log[i] = data.qvel[da]
-            tau_cmd_log[i] = tau_cmd
-            tau_log[i] = tau
-            foot_down[i] = stepper.foot_on_ground
+            trace.t[i] = t
+            trace.tick[i] = ctrl.tick
+            trace.qpos[i] = data.qpos
+            trace.qd[i] = data.qvel[da]
+            trace.tau_cmd[i] = tau_cmd
+            trace.tau[i] = tau
+            trace.foot_down[i] = stepper.foot_on_ground
         if frame_every is not None and k % frame_every == 0:
             recorder.capture(model, data)
     wall = time.perf_counter() - wall0
     cpu = time.process_time() - cpu0
-    ctrl_t0 = n_stand * CONTROL_DT_S
-    tl = ctrl.timeline()
-    k_ref = np.maximum(k_log - tl.pd_delay_steps, 0)  # what the PD tracked
-    roll, pitch = roll_pitch_from_quats(qpos_log[:, root_q + 3:root_q + 7])
-    log = JumpLog(
-        t_s=t_log - ctrl_t0, stage=tl.stage[k_log], q=qpos_log[:, qa], qd=qd_log,
-        q_des=tl.q_des[k_ref], qd_des=tl.qd_des[k_ref], tau_ff=tl.tau_ff[k_log], tau_cmd=tau_cmd_log, tau=tau_log,
-        base=np.column_stack([qpos_log[:, root_q], qpos_log[:, root_q + 2], pitch]),
-        roll_pitch_deg=np.degrees(np.column_stack([roll, pitch])), ref_t_s=ctrl.jump_start_s,
+    return replace(trace, wall_s=wall, cpu_s=cpu)
+
+
+def _jump_log(run: _JumpRun, trace: _Trace) -> JumpLog:
+    """The trace on the controller's clock, with the timeline's stage, feed-forward and the
+    desired joint values the PD tracked (``pd_delay_steps`` behind)."""
+    tl = run.ctrl.timeline()
+    k_ref = np.maximum(trace.tick - tl.pd_delay_steps, 0)  # what the PD tracked
+    root_q = run.idx.root_qpos_adr
+    roll, pitch = roll_pitch_from_quats(trace.qpos[:, root_q + 3:root_q + 7])
+    return JumpLog(
+        t_s=trace.t - run.ctrl_t0_s, stage=tl.stage[trace.tick], q=trace.qpos[:, as_slice(run.idx.qpos_adr)],
+        qd=trace.qd, q_des=tl.q_des[k_ref], qd_des=tl.qd_des[k_ref], tau_ff=tl.tau_ff[trace.tick],
+        tau_cmd=trace.tau_cmd, tau=trace.tau,
+        base=np.column_stack([trace.qpos[:, root_q], trace.qpos[:, root_q + 2], pitch]),
+        roll_pitch_deg=np.degrees(np.column_stack([roll, pitch])), ref_t_s=run.ctrl.jump_start_s,
     )
-    saturated = np.any(np.abs(tau_log - tau_cmd_log) > 1e-6, axis=1)
-    min_clear = _min_bar_clearance(model, qpos_log, robot_geoms, bars, near_x, every=2)
-    touched = {k: round(v - ctrl_t0 - ctrl.jump_start_s, 4) for k, v in stepper.contacts.first_s.items()}
-    result = _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_down,
-                       stepper.contacts.obstacle, stepper.contacts.body_ground, min_clear, wall, cpu, pert, touched)
-    return result, log, scene
 
 
-def _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_down, window_contacts,
-              body_ground, min_clear, wall, cpu, pert, touched) -> JumpSimResult:
-    r = ctrl.ref  # the reference on the control grid
+def _evaluate(params: RobotParams, reference: Trajectory, run: _JumpRun, log: JumpLog, trace: _Trace,
+              pert: JumpPerturbation) -> JumpSimResult:
+    """Score the run: lift-off and touchdown, the landing checks, clearing the window, bar
+    clearance, tracking, and the reasons for a failure."""
+    ctrl, data, contacts = run.ctrl, run.data, run.stepper.contacts
     t_rel = log.t_s - log.ref_t_s  # time from the trajectory's first sample
     in_jump = (log.stage >= 1) & (log.stage <= 4)
-    # measured lift-off: the start of the first stretch of at least AIRBORNE_MIN_S with no
-    # foot on the ground (a foot flickering off for a step is not a flight); touchdown: the
-    # first foot back on the ground after it
+    flight = _flight(t_rel, in_jump, trace.foot_down)
+    planned_td = reference.phase_start_s(4)
+    t_td = flight.touchdown_s if flight.touchdown_s is not None else planned_td
+    landing = _landing(run, log, t_rel >= t_td, contacts.body_ground)
+    cleared = _cleared(run)
+    tracking = _tracking(log, ctrl.ref, t_rel, in_jump, trace)
+    near_x = (float(reference.obstacles[:, 0].min()) - 0.45, float(reference.obstacles[:, 1].max()) + 0.45)
+    min_clear = _min_bar_clearance(run.model, trace.qpos, [int(g) for g in run.idx.robot_geoms],
+                                   [int(b) for b in run.scene.bar_geoms], near_x, every=2)
+    touched = {k: round(v - run.ctrl_t0_s - ctrl.jump_start_s, 4) for k, v in contacts.first_s.items()}
+    window_contacts, body_ground = contacts.obstacle, contacts.body_ground
+    wall, cpu = trace.wall_s, trace.cpu_s
+    sim_time = float(data.time)
+    return JumpSimResult(
+        success=bool(cleared and window_contacts == 0 and landing.upright),
+        cleared=cleared,
+        window_contacts=int(window_contacts),
+        min_bar_clearance_m=float(min_clear),
+        landed_upright=landing.upright,
+        rest_x_m=float(data.qpos[run.idx.root_qpos_adr]),
+        max_joint_error_rad=tracking.max_joint_error_rad,
+        max_base_error=tracking.max_base_error,
+        torque_saturation_fraction=tracking.saturation_fraction,
+        liftoff_s=flight.liftoff_s,
+        touchdown_s=flight.touchdown_s,
+        planned_liftoff_s=float(reference.phase_start_s(3)),
+        planned_touchdown_s=float(planned_td),
+        landing_switch_s=None if ctrl.touchdown_s is None else float(ctrl.touchdown_s - ctrl.jump_start_s),
+        runout_speed_m_s=ctrl.runout_speed_m_s,
+        max_roll_deg=landing.max_roll_deg,
+        max_pitch_deg=landing.max_pitch_deg,
+        body_ground_contacts=int(body_ground),
+        wall_time_s=float(wall),
+        cpu_time_s=float(cpu),
+        sim_time_s=sim_time,
+        realtime_factor=float(sim_time / wall) if wall > 0 else float("inf"),
+        realtime_factor_cpu=float(sim_time / cpu) if cpu > 0 else float("inf"),
+        payload_kg=float(params.payload.mass_kg),
+        perturbation=asdict(pert),
+        contacts_first_s=touched,
+        failures=_failures(window_contacts, cleared, body_ground, landing),
+    )
+
+
+def _flight(t_rel: np.ndarray, in_jump: np.ndarray, foot_down: np.ndarray) -> _Flight:
+    """Lift-off: the start of the first stretch of at least AIRBORNE_MIN_S with no foot on the
+    ground after the jump's stages begin (a foot flickering off for a step is not a flight);
+    touchdown: the first foot back on the ground after it."""
     liftoff = touchdown = None
     after_start = np.flatnonzero(in_jump)
     if after_start.size:
@@ -366,34 +501,50 @@ def _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_do
             down = np.flatnonzero(foot_down[a:]) + a
             if down.size:
                 touchdown = float(t_rel[down[0]])
-    planned_td = reference.phase_start_s(4)
-    t_td = touchdown if touchdown is not None else planned_td
-    after_td = t_rel >= t_td
+    return _Flight(liftoff_s=liftoff, touchdown_s=touchdown)
+
+
+def _landing(run: _JumpRun, log: JumpLog, after_td: np.ndarray, body_ground: int) -> _Landing:
+    """Roll and pitch from touchdown on (``after_td``: the log's steps after it), and still at
+    the end: the trunk's speed and pitch rate over the last 0.2 s and its final angular rate."""
     max_roll = float(np.max(np.abs(log.roll_pitch_deg[after_td, 0]))) if after_td.any() else 0.0
     max_pitch = float(np.max(np.abs(log.roll_pitch_deg[after_td, 1]))) if after_td.any() else 0.0
-    # still at the end: trunk velocity over the last 0.2 s
-    v = data.qvel[idx.root_dof_adr:idx.root_dof_adr + 6]
+    v = run.data.qvel[run.idx.root_dof_adr:run.idx.root_dof_adr + 6]
     tail = max(1, int(0.2 / CONTROL_DT_S))
     base_tail = log.base[-tail:]
     speed = np.max(np.abs(np.diff(base_tail[:, :2], axis=0))) / CONTROL_DT_S if tail > 1 else 0.0
     rate = np.max(np.abs(np.diff(base_tail[:, 2]))) / CONTROL_DT_S if tail > 1 else 0.0
     still = bool(speed < STILL_SPEED_M_S and rate < STILL_RATE_RAD_S and np.linalg.norm(v[3:]) < 1.0)
     upright = bool(max_roll <= UPRIGHT_LIMIT_DEG and max_pitch <= UPRIGHT_LIMIT_DEG and still and body_ground == 0)
-    # cleared: every robot body (and foot) past the window's far face
+    return _Landing(max_roll_deg=max_roll, max_pitch_deg=max_pitch, still=still, upright=upright)
+
+
+def _cleared(run: _JumpRun) -> bool:
+    """Every robot body (and foot) ends past the window's far face."""
+    data, idx = run.data, run.idx
     robot_bodies = sorted({int(data.model.geom_bodyid[g]) for g in idx.robot_geoms})
     xs = [data.xpos[b, 0] for b in robot_bodies]
     xs += data.geom_xpos[idx.foot_geoms, 0].tolist()
-    cleared = bool(min(xs) > scene.window_x_max_m)
-    # tracking
-    names = joint_names()
-    # joint errors while the joints have desired values (not under the balance landing)
+    return bool(min(xs) > run.scene.window_x_max_m)
+
+
+def _tracking(log: JumpLog, r: Trajectory, t_rel: np.ndarray, in_jump: np.ndarray, trace: _Trace) -> _Tracking:
+    """Joint errors while the joints have desired values (not under the balance landing), the
+    trunk against the reference ``r`` on the control grid, and the steps whose commanded torque
+    the limits cut, all over the jump's stages."""
     err = np.abs(log.q_des - log.q)[in_jump & np.all(np.isfinite(log.q_des), axis=1)]
-    max_err = {n: float(err[:, i].max()) if err.size else 0.0 for i, n in enumerate(names)}
+    max_err = {n: float(err[:, i].max()) if err.size else 0.0 for i, n in enumerate(joint_names())}
     k_ref = np.clip(np.round(t_rel[in_jump] / r.dt_s).astype(int), 0, len(r.t) - 1)
     base_err = np.abs(log.base[in_jump] - r.q[k_ref][:, :3]) if k_ref.size else np.zeros((1, 3))
     max_base = {"x_m": float(base_err[:, 0].max()), "z_m": float(base_err[:, 1].max()),
                 "pitch_rad": float(base_err[:, 2].max())}
+    saturated = np.any(np.abs(trace.tau - trace.tau_cmd) > 1e-6, axis=1)
     sat = float(saturated[in_jump].mean()) if in_jump.any() else 0.0
+    return _Tracking(max_joint_error_rad=max_err, max_base_error=max_base, saturation_fraction=sat)
+
+
+def _failures(window_contacts: int, cleared: bool, body_ground: int, landing: _Landing) -> tuple:
+    """The reasons a jump did not succeed, in a fixed order (empty for a success)."""
     failures = []
     if window_contacts:
         failures.append("window_contact")
@@ -401,37 +552,8 @@ def _evaluate(params, reference, ctrl, scene, data, idx, log, saturated, foot_do
         failures.append("not_cleared")
     if body_ground:
         failures.append("body_touched_ground")
-    if max_roll > UPRIGHT_LIMIT_DEG or max_pitch > UPRIGHT_LIMIT_DEG:
+    if landing.max_roll_deg > UPRIGHT_LIMIT_DEG or landing.max_pitch_deg > UPRIGHT_LIMIT_DEG:
         failures.append("tilted_over_20deg")
-    if not still:
+    if not landing.still:
         failures.append("not_still_at_end")
-    sim_time = float(data.time)
-    return JumpSimResult(
-        success=bool(cleared and window_contacts == 0 and upright),
-        cleared=cleared,
-        window_contacts=int(window_contacts),
-        min_bar_clearance_m=float(min_clear),
-        landed_upright=upright,
-        rest_x_m=float(data.qpos[idx.root_qpos_adr]),
-        max_joint_error_rad=max_err,
-        max_base_error=max_base,
-        torque_saturation_fraction=sat,
-        liftoff_s=liftoff,
-        touchdown_s=touchdown,
-        planned_liftoff_s=float(reference.phase_start_s(3)),
-        planned_touchdown_s=float(planned_td),
-        landing_switch_s=None if ctrl.touchdown_s is None else float(ctrl.touchdown_s - ctrl.jump_start_s),
-        runout_speed_m_s=ctrl.runout_speed_m_s,
-        max_roll_deg=max_roll,
-        max_pitch_deg=max_pitch,
-        body_ground_contacts=int(body_ground),
-        wall_time_s=float(wall),
-        cpu_time_s=float(cpu),
-        sim_time_s=sim_time,
-        realtime_factor=float(sim_time / wall) if wall > 0 else float("inf"),
-        realtime_factor_cpu=float(sim_time / cpu) if cpu > 0 else float("inf"),
-        payload_kg=float(params.payload.mass_kg),
-        perturbation=asdict(pert),
-        contacts_first_s=touched,
-        failures=tuple(failures),
-    )
+    return tuple(failures)

@@ -105,6 +105,66 @@ def lay_down(model: mujoco.MjModel, data: mujoco.MjData, params: RobotParams) ->
     data.time = 0.0
 
 
+class _SlipCounter:
+    """Counts foot slips: a foot on the floor (its ball centre below ``floor_z``) that the MPC
+    schedules in stance and that moves faster than SLIP_SPEED_M_S for SLIP_MIN_S is one slip."""
+
+    def __init__(self, params: RobotParams, model: mujoco.MjModel, data: mujoco.MjData, dt_s: float):
+        self.slips = 0
+        self._ticks_min = max(1, round(SLIP_MIN_S / dt_s))
+        self._step2 = (SLIP_SPEED_M_S * dt_s) ** 2          # squared foot travel per tick at the slip speed
+        self._floor_z = params.leg.foot_radius_m + 0.003    # foot-ball centre this low: on the floor
+        self._sites = [model.site(f"{leg}_foot_site").id for leg in LEGS]
+        self._ticks = np.zeros(4, dtype=int)
+        self._prev = data.site_xpos[self._sites].copy()
+
+    def update(self, data: mujoco.MjData, stance: np.ndarray) -> None:
+        """Advance one control tick; ``stance``: (4,) bool, the feet scheduled in stance."""
+        feet = data.site_xpos[self._sites]
+        d = feet[:, :2] - self._prev[:, :2]
+        self._prev = feet
+        sl = (feet[:, 2] < self._floor_z) & ((d * d).sum(axis=1) > self._step2) & stance
+        self._ticks = np.where(sl, self._ticks + 1, 0)
+        self.slips += int(np.count_nonzero(self._ticks == self._ticks_min))
+
+
+class _WalkTrace:
+    """The rows of a :class:`WalkLog` appended tick by tick: every tick's trunk position, rpy and
+    controller mode; while walking, also the time, the clipped command and the measured
+    velocities (heading frame)."""
+
+    def __init__(self):
+        self.t, self.cmd, self.measured, self.position, self.rpy, self.mode = [], [], [], [], [], []
+        self._last_cmd, self._last_arr = None, None
+
+    def record(self, ctrl: WalkingController, data: mujoco.MjData, R: np.ndarray, rpy: np.ndarray,
+               walk_t: float | None, cmd: VelocityCommand) -> None:
+        """Log one tick; ``walk_t``: time since walking started [s] (None while standing first)."""
+        idx = ctrl.idx
+        if walk_t is not None:
+            v = data.qvel[idx.root_dof_adr:idx.root_dof_adr + 3]
+            c, s = math.cos(rpy[2]), math.sin(rpy[2])
+            yaw_rate = float(R[2] @ data.qvel[idx.root_dof_adr + 3:idx.root_dof_adr + 6])
+            self.t.append(walk_t)
+            if cmd is not self._last_cmd:
+                self._last_cmd, self._last_arr = cmd, ctrl.s.limits.clip(cmd)[0].as_array()
+            self.cmd.append(self._last_arr)
+            self.measured.append([c * v[0] + s * v[1], -s * v[0] + c * v[1], yaw_rate])
+        self.position.append(data.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 3].copy())
+        self.rpy.append(rpy)
+        self.mode.append(ctrl.mode)
+
+
+def _check_run(control_hz: float, start: str, duration_s: float) -> None:
+    """Refuse a control rate other than 500 or 1000 Hz, an unknown start, a bad duration."""
+    if control_hz not in (500.0, 1000.0):
+        raise ParameterError(f"control_hz must be 500 or 1000, got {control_hz!r}")
+    if start not in ("stand", "lying"):
+        raise ParameterError(f"start must be 'stand' or 'lying', got {start!r}")
+    if not (np.isfinite(duration_s) and duration_s > 0):
+        raise ParameterError(f"duration must be finite and > 0 s, got {duration_s!r}")
+
+
 def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *, start: str = "stand",
                   stand_first_s: float = 0.0, settings: WalkingSettings | None = None,
                   push: Callable[[float], np.ndarray] | None = None, stop_on_fall: bool = True,
@@ -113,15 +173,12 @@ def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *,
     """Walk for duration_s [s] under command(t) (after stand_first_s of standing).
 
     ``start``: "stand" (home keyframe) or "lying" (stand up first). ``push(t)`` returns a 6-vector
-    applied to the trunk as xfrc_applied (force, torque in world), for disturbance tests.
+    applied to the trunk as xfrc_applied (force, torque in world), for disturbance tests. Each
+    tick: command, control, one stepper tick, then slips (:class:`_SlipCounter`), the log rows
+    (:class:`_WalkTrace`) and the fall check (which ends the run when ``stop_on_fall``).
     """
-    if control_hz not in (500.0, 1000.0):
-        raise ParameterError(f"control_hz must be 500 or 1000, got {control_hz!r}")
+    _check_run(control_hz, start, duration_s)
     dt = 1.0 / control_hz
-    if start not in ("stand", "lying"):
-        raise ParameterError(f"start must be 'stand' or 'lying', got {start!r}")
-    if not (np.isfinite(duration_s) and duration_s > 0):
-        raise ParameterError(f"duration must be finite and > 0 s, got {duration_s!r}")
     model, data = make_scene(params)
     if start == "lying":
         lay_down(model, data, params)
@@ -130,16 +187,9 @@ def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *,
     idx = ctrl.idx
     stepper = Stepper(model, data, idx, TorqueLimiter(params), dt_s=dt)
     n = int(round((duration_s + stand_first_s) / dt))
-    slip_ticks_min = max(1, round(SLIP_MIN_S / dt))
-    slip_step2 = (SLIP_SPEED_M_S * dt) ** 2          # squared foot travel per tick at the slip speed
-    floor_z = params.leg.foot_radius_m + 0.003       # foot-ball centre this low: on the floor
-    foot_sites = [model.site(f"{leg}_foot_site").id for leg in LEGS]
-    t_log, cmd_log, meas, pos, rpys, modes = [], [], [], [], [], []
-    slip_ticks = np.zeros(4, dtype=int)
-    slips = 0
-    prev_feet = data.site_xpos[foot_sites].copy()
+    slips = _SlipCounter(params, model, data, dt)
+    trace = _WalkTrace()
     fall, fall_t = None, None
-    last_cmd, last_arr = None, None
     wall0 = time.perf_counter()
     cpu0 = time.process_time()
     for k in range(n):
@@ -155,25 +205,8 @@ def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *,
         if frame_cb is not None:
             frame_cb(model, data, t)
         R = data.xmat[idx.trunk_body].reshape(3, 3)
-        rpy = rpy_from_rotation(R)
-        v = data.qvel[idx.root_dof_adr:idx.root_dof_adr + 3]
-        c, s = math.cos(rpy[2]), math.sin(rpy[2])
-        yaw_rate = float(R[2] @ data.qvel[idx.root_dof_adr + 3:idx.root_dof_adr + 6])
-        feet = data.site_xpos[foot_sites]
-        d = feet[:, :2] - prev_feet[:, :2]
-        prev_feet = feet
-        sl = (feet[:, 2] < floor_z) & ((d * d).sum(axis=1) > slip_step2) & ctrl.stance_feet
-        slip_ticks = np.where(sl, slip_ticks + 1, 0)
-        slips += int(np.count_nonzero(slip_ticks == slip_ticks_min))
-        if walking:
-            t_log.append(t - stand_first_s)
-            if cmd is not last_cmd:
-                last_cmd, last_arr = cmd, ctrl.s.limits.clip(cmd)[0].as_array()
-            cmd_log.append(last_arr)
-            meas.append([c * v[0] + s * v[1], -s * v[0] + c * v[1], yaw_rate])
-        pos.append(data.qpos[idx.root_qpos_adr:idx.root_qpos_adr + 3].copy())
-        rpys.append(rpy)
-        modes.append(ctrl.mode)
+        slips.update(data, ctrl.stance_feet)
+        trace.record(ctrl, data, R, rpy_from_rotation(R), t - stand_first_s if walking else None, cmd)
         if fall is None and ctrl.mode != "standup":
             fall = fall_reason(float(data.qpos[idx.root_qpos_adr + 2]), R, ctrl.s.fall)
             if fall is not None:
@@ -182,8 +215,9 @@ def simulate_walk(params: RobotParams, command: CommandFn, duration_s: float, *,
                     break
     wall = time.perf_counter() - wall0
     cpu = time.process_time() - cpu0
-    return WalkLog(t=np.array(t_log), cmd=np.array(cmd_log).reshape(-1, 3), measured=np.array(meas).reshape(-1, 3),
-                   position=np.array(pos), rpy=np.array(rpys), mode=modes, fall=fall, fall_time_s=fall_t,
-                   foot_slips=slips, sim_time_s=float(data.time), wall_time_s=wall, cpu_time_s=cpu,
+    return WalkLog(t=np.array(trace.t), cmd=np.array(trace.cmd).reshape(-1, 3),
+                   measured=np.array(trace.measured).reshape(-1, 3), position=np.array(trace.position),
+                   rpy=np.array(trace.rpy), mode=trace.mode, fall=fall, fall_time_s=fall_t,
+                   foot_slips=slips.slips, sim_time_s=float(data.time), wall_time_s=wall, cpu_time_s=cpu,
                    solve_times_s=list(ctrl.solve_times_s), build_times_s=list(ctrl.build_times_s),
                    solve_failures=ctrl.solve_failures, sim_warnings=int(sum(w.number for w in data.warning)))
