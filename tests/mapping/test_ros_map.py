@@ -61,3 +61,18 @@ def test_heights_npz(tmp_path):
     h, c, grid = read_heights(files["heights"])
     np.testing.assert_array_equal(h, m.height)  # NaN where unknown (array_equal treats NaN == NaN here)
     assert np.isnan(h[1, 0]) and np.isinf(c[0, 0]) and c[0, 2] == 0.6 and grid.shape == (2, 3)
+
+
+def test_map_yaml_goes_through_the_strict_reader(tmp_path):
+    """A map file with a duplicate key, or that is not a mapping, is refused naming the file."""
+    from jumpnav.errors import ParameterError
+    from jumpnav.mapping.ros_map import read_map_yaml
+
+    dup = tmp_path / "map.yaml"
+    dup.write_text("image: map.pgm\nresolution: 0.1\nresolution: 0.2\n")
+    with pytest.raises(ParameterError, match=r"map.yaml: duplicate key 'resolution'"):
+        read_map_yaml(dup)
+    seq = tmp_path / "list.yaml"
+    seq.write_text("- 1\n- 2\n")
+    with pytest.raises(ParameterError, match=r"list.yaml: a map file is a YAML mapping"):
+        read_map_yaml(seq)

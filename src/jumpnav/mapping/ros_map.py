@@ -22,6 +22,7 @@ import yaml
 from jumpnav.errors import ParameterError
 from jumpnav.mapping.grid import GridSpec
 from jumpnav.mapping.terrain import Cell, TerrainMaps
+from jumpnav.world.yaml_file import read_yaml_file
 
 PGM_FREE, PGM_OCCUPIED, PGM_UNKNOWN = 254, 0, 205
 OCCUPIED_THRESH, FREE_THRESH = 0.65, 0.196
@@ -97,10 +98,9 @@ def write_map_files(maps: TerrainMaps, out_dir: str | Path, name: str = "map") -
 def read_map_yaml(path: str | Path) -> tuple[np.ndarray, GridSpec, dict]:
     """Read a map_server map: (occupancy Cell values with rows along +y, its grid, the YAML)."""
     path = Path(path)
-    try:
-        meta = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as e:
-        raise ParameterError(f"cannot read map file {path}: {e}") from None
+    meta = read_yaml_file(path, "map file")
+    if not isinstance(meta, dict):
+        raise ParameterError(f"{path}: a map file is a YAML mapping, got {type(meta).__name__}")
     for k in ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh"):
         if k not in meta:
             raise ParameterError(f"{path}: missing key {k}")
