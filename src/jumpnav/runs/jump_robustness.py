@@ -12,8 +12,8 @@ Each trial draws, from ``np.random.default_rng(seed)``:
   (:class:`TouchdownShift`): an earlier touchdown (dt < 0) raises it to the height the lowest
   foot has dt before the planned touchdown on the plan; a later one lowers it by the distance
   the trunk falls in dt from its planned touchdown speed (the legs are in their landing pose
-  by then; before this the ground moved by dt x the feet's speed at touchdown, which the leg
-  swing of the last milliseconds makes 3-6 m/s: a 20 ms delay became a 10-12 cm pit).
+  by then, whereas the feet themselves swing fast in the last milliseconds before touchdown:
+  their speed would turn a 20 ms delay into a pit many centimetres deep).
 
 A trial succeeds when the jump clears the window without touching it and lands upright.
 """
