@@ -25,10 +25,7 @@ WALL_WINDOW = {
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("perfect", [True, pytest.param(False, marks=pytest.mark.xfail(
-    strict=True, reason="known gap (issue 14): with the cameras' noise the measured window (head 0.59 m) gets "
-                        "no plan that passes the MuJoCo verification on the knees-behind robot"))],
-                         ids=["perfect-sensing", "default-noise"])
+@pytest.mark.parametrize("perfect", [True, False], ids=["perfect-sensing", "default-noise"])
 def test_wall_with_window_one_jump_no_collision(tmp_path, perfect):
     world = world_from_dict(WALL_WINDOW)
     params = load_params()

@@ -1,7 +1,8 @@
 """Shared solved jumps for the jump tests (each solved once per session: IPOPT takes seconds).
 
 Most fixtures solve the paper's formulation (preset "paper", the fastest to solve) to test the
-optimizer's machinery; ``transfer_jump`` solves the paper's case with the default options."""
+optimizer's machinery; ``transfer_jump`` (the paper's case) and ``high_jump`` (0.24 m) solve with
+the default options."""
 
 from __future__ import annotations
 
@@ -31,8 +32,8 @@ def paper_jump(paper_params):
 
 @pytest.fixture(scope="session")
 def high_jump(base_params):
-    """The paper's hardware result without payload: a 0.24 m sill."""
-    return optimize_jump(base_params, Window(0.24, 0.90), paper_options())
+    """The paper's hardware result without payload: a 0.24 m sill, with the default options."""
+    return optimize_jump(base_params, Window(0.24, 0.90))
 
 
 @pytest.fixture(scope="session")
