@@ -17,12 +17,16 @@ $(VENV)/.installed: pyproject.toml
 demo: $(VENV)/.installed
 	$(VENV)/bin/jumpnav demo --out demo-report
 
+# one BLAS/OpenMP thread per process: IPOPT's solves are faster so on two cores, and do not thrash
+# when other jobs run
+THREADS := OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
+
 test: $(VENV)/.installed
-	$(PY) -m pytest -q
+	$(THREADS) $(PY) -m pytest -q
 
 # the inner loop: no IPOPT solve, no closed-loop run (tests/conftest.py enforces it)
 test-fast: $(VENV)/.installed
-	JUMPNAV_TEST_FAST=1 $(PY) -m pytest -q -m "not slow"
+	$(THREADS) JUMPNAV_TEST_FAST=1 $(PY) -m pytest -q -m "not slow"
 
 bench: $(VENV)/.installed
 	$(PIP) install --quiet -e '.[test,bench]'
