@@ -17,8 +17,8 @@ $(VENV)/.installed: pyproject.toml
 demo: $(VENV)/.installed
 	$(VENV)/bin/jumpnav demo --out demo-report
 
-# one BLAS/OpenMP thread per process: IPOPT's solves are faster so on two cores, and do not thrash
-# when other jobs run
+# one BLAS/OpenMP thread per process, so that IPOPT solves running side by side on a small
+# machine do not thrash
 THREADS := OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 
 test: $(VENV)/.installed
