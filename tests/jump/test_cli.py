@@ -47,11 +47,16 @@ def test_infeasible_window_exits_1_without_trajectory(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_optimize_writes_every_file(tmp_path, capsys):
+    """The files of ``jump optimize`` (with the paper's preset, the fastest to solve; the summary
+    records the options it changed from the default)."""
+    from jumpnav.jump.options import options_changes, paper_options
+
     out = tmp_path / "DIR"
     code = main(["jump", "optimize", "--sill", "0.13", "--head", "0.60", "--depth", "0.05", "--payload", "2.25",
-                 "--out", str(out), "--json", "--no-animation"])
+                 "--out", str(out), "--json", "--no-animation", "--preset", "paper"])
     s = json.loads(capsys.readouterr().out)
     assert code == 0 and s["success"] is True
+    assert s["options_changed"] == json.loads(json.dumps(options_changes(paper_options())))
     names = {p.name for p in out.iterdir()}
     assert names == {"trajectory.npz", "jump.dat", "jump.csv", "summary.json", "joints.png"}
     assert json.loads((out / "summary.json").read_text()) == s
