@@ -53,8 +53,8 @@ def _urdf_scene(params, ref):
     return external_window_scene(params, urdf_spec(), URDF_NAMING, ref.obstacles)
 
 
-@pytest.mark.xfail(strict=True, reason="known gap (issue 14): on pybullet_data's URDF the paper plan's front toes "
-                   "hit the sill when the front legs lift off; jumpnav's own model clears")
+@pytest.mark.xfail(strict=True, reason="known gap: on pybullet_data's URDF (its own masses and inertias) the "
+                   "paper plan's rear toes clip the sill; jumpnav's own model clears")
 def test_paper_jump_clears_on_the_independent_urdf_model(plan):
     params, d = plan
     ref = load_reference(d, params)
