@@ -23,10 +23,10 @@ peer exists, given as a ratio against that peer measured in the same run (these 
 noisy; absolute times drift). Regenerate with `make bench` (or `python -m benchmarks.<area>`
 for one area, then `python -m benchmarks.run_all --assemble`). Benchmarks are not tests.
 
-The robot is the real Mini Cheetah geometry (knees behind the hips, issue 14). The jump, walking,
-navigation, robot-model and URDF-playback figures were measured on it; mapping and planning do
-not depend on the legs. The jump optimization speed benchmark (`benchmarks.jump_opt`) was
-measured on the mirrored model only and is left out until it is re-run.
+The robot is the real Mini Cheetah geometry: knees behind the hips and the foot ball's centre
+0.18 m below the knee (issue 14). Every section below was measured on it (planning does not
+depend on the robot), with the default jump options (`JumpOptions()`, preset "robust"). The jump
+optimization speed benchmark (`benchmarks.jump_opt`) has not been re-run on it and is left out.
 
 """
 
