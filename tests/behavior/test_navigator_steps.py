@@ -13,7 +13,7 @@ import pytest
 
 import jumpnav.behavior as behavior_pkg
 from jumpnav.behavior.contacts import ContactTally
-from jumpnav.behavior.nav_maps import truth_maps
+from jumpnav.behavior.nav_maps import FREE, TALL, truth_maps
 from jumpnav.behavior.nav_state import JUMP_LOG_FIELDS, JumpRecord, NavState, RunLog
 from jumpnav.behavior.nav_steps import (GOAL_HOLD_S, JUMP_FALL, fall_criteria, loop_timing, machine_speed,
                                         needs_replan, relaxed_through_sills, same_obstacle, settle_obstacle,
@@ -275,7 +275,10 @@ def test_perceive_then_plan_around_the_box(navigator, monkeypatch):
     monkeypatch.setattr(navigator.mapper, "maps", lambda: truth_maps(navigator.world))
     st = NavState.at_start(BOX_WORLD["start"][:2])
     navigator._plan(st, 0.0, pose)
-    assert st.no_path_since is None and st.last_plan_t == 0.0 and st.classes is not None
+    assert st.no_path_since is None and st.last_plan_t == 0.0
+    box_cell = tuple(int(v) for v in st.maps.grid.world_to_cell(1.9, 1.3))
+    start_cell = tuple(int(v) for v in st.maps.grid.world_to_cell(*BOX_WORLD["start"][:2]))
+    assert st.classes[box_cell] == TALL and st.classes[start_cell] == FREE
     assert st.path[0] == pytest.approx(pose[:2], abs=0.1) and st.path[-1] == pytest.approx(BOX_WORLD["goal"], abs=0.1)
     near = np.abs(st.path[:, 0] - 1.9) < 0.3
     assert near.any() and np.all(np.abs(st.path[near, 1] - 1.3) > 0.45)  # around the box
